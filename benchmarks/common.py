@@ -73,4 +73,5 @@ def size_arguments(doc: str, grains: int = 1024, steps: int = 2000, repeats: int
     p.add_argument("--grains", type=int, default=grains)
     p.add_argument("--steps", type=int, default=steps)
     p.add_argument("--repeats", type=int, default=repeats)
+    p.add_argument("--scenes", default="jkr,sintered", help="comma-separated subset of jkr,sintered")
     return p.parse_args()

@@ -36,11 +36,9 @@ def measure(sintered: bool, grains: int, steps: int, repeats: int) -> dict:
 
 def main():
     a = size_arguments(__doc__)
-    result = {
-        "machine": machine(),
-        "jkr": measure(False, a.grains, a.steps, a.repeats),
-        "sintered_beta07": measure(True, a.grains, a.steps, a.repeats),
-    }
+    result = {"machine": machine()}
+    for scene in a.scenes.split(","):
+        result[scene] = measure(scene == "sintered", a.grains, a.steps, a.repeats)
     print(json.dumps(result, indent=2))
 
 

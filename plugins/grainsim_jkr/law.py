@@ -83,20 +83,22 @@ def contact_root(d, y):
     Newton from the warm start ``y``. The residual is convex, so from the right
     of the root Newton descends monotonically; a start left of it is thrown
     to the right in one step. Valid for d >= -1.5 6^(-1/3) (the break point).
+    Newton converges quadratically: after a step h the error is about
+    g''/(2 g') h^2 = 18 y^2 h^2 / g', so the loop stops once that is below
+    1e-13 y; the usual warm start then costs one evaluation and one division
+    (g' -> 0 at the break point, where the test asks for smaller steps).
     """
     if y <= Y_CRIT * (1.0 + 1e-9):
         y = 1.0 + max(d, 0.0)
     for _ in range(60):
         y3 = y * y * y
-        g = 3.0 * y3 * y - 2.0 * y - d
         gp = 12.0 * y3 - 2.0
-        # Converged when the next step would be below 1e-13 y: tested without
-        # the division, so a warm start usually costs one division, not two.
-        if abs(g) <= 1e-13 * y * gp:
-            break
-        y -= g / gp
+        step = (3.0 * y3 * y - 2.0 * y - d) / gp
+        y -= step
         if y < Y_CRIT:
             y = Y_CRIT * (1.0 + 1e-9)
+        elif 18.0 * y * step * step <= 1e-13 * gp:
+            break
     return y
 
 
@@ -167,9 +169,8 @@ def sliding_cut(a1, a2, r1, r2, s_target):
 
 
 @jit
-def rolling_sliding(ri, rj, ncx, ncy, n1x, n1y, n2x, n2y):
+def rolling_sliding(rstar, ri, rj, ncx, ncy, n1x, n1y, n2x, n2y):
     """(|xi|^2, s): squared rolling displacement and signed sliding displacement."""
-    rstar = ri * rj / (ri + rj)
     sx = n1x + n2x
     sy = n1y + n2y
     xi2 = rstar * rstar * (sx * sx + sy * sy)
@@ -180,11 +181,11 @@ def rolling_sliding(ri, rj, ncx, ncy, n1x, n1y, n2x, n2y):
 @jit
 def tangential_energy(cs, k, ri, rj, ncx, ncy, n1x, n1y, n2x, n2y):
     """1/2 k_r |xi|^2 + 1/2 k_t s^2 of contact k."""
-    xi2, s = rolling_sliding(ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
+    xi2, s = rolling_sliding(cs[k, RSTAR], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
     return 0.5 * cs[k, KR] * xi2 + 0.5 * cs[k, KT] * s * s
 
 
-@jit
+@jit(inline="always")
 def force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     """Force and torques of contact k; cuts the springs past their critical values."""
     led = md[1]
@@ -210,7 +211,7 @@ def force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     dth1 = 0.0
     dth2 = 0.0
 
-    xi2, s = rolling_sliding(ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
+    xi2, s = rolling_sliding(cs[k, RSTAR], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
     if xi2 > xi_c * xi_c or abs(s) > u_c:
         a1, a2 = pointer_angles(ncx, ncy, n1x, n1y, n2x, n2y)
         if xi2 > xi_c * xi_c:
@@ -241,7 +242,7 @@ def energy(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     out = md[2]
     y = contact_root((ri + rj - dist) * cs[k, INV_D0], cs[k, Y])
     out[E_NORMAL] += normal_energy(cs[k, FC], cs[k, DC], y)
-    xi2, s = rolling_sliding(ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
+    xi2, s = rolling_sliding(cs[k, RSTAR], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
     out[E_ROLLING] += 0.5 * cs[k, KR] * xi2
     out[E_SLIDING] += 0.5 * cs[k, KT] * s * s
 

@@ -42,7 +42,7 @@ import math
 import numpy as np
 
 from grainsim.jit import jit
-from grainsim.pointers import sliding_force
+from grainsim.pointers import sliding_force, unit_angle
 
 # Parameter vector (see model.pack).
 P_E, P_G, P_GAMMA, P_R0, P_BETA, P_A, P_KSS, P_KST, P_KSR, P_ENECK = range(10)
@@ -73,14 +73,14 @@ def init(md, cs, k, ri, rj, dist, tag):
 @jit
 def levers(cs, k, ri, rj):
     """Lever arms h1, h2 of the sliding displacement: L0 split in the ratio of the radii."""
-    l0 = cs[k, L0]
-    return l0 * ri / (ri + rj), l0 * rj / (ri + rj)
+    h = cs[k, L0] / (ri + rj)
+    return h * ri, h * rj
 
 
 @jit
 def bend_angle(n1x, n1y, n2x, n2y):
     """Signed angle from n1 to -n2 in (-pi, pi]: the relative rotation phi_j - phi_i."""
-    return math.atan2(-(n1x * n2y - n1y * n2x), -(n1x * n2x + n1y * n2y))
+    return unit_angle(-(n1x * n2y - n1y * n2x), -(n1x * n2x + n1y * n2y))
 
 
 @jit
@@ -92,7 +92,7 @@ def displacements(cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     return u, s, bend_angle(n1x, n1y, n2x, n2y)
 
 
-@jit
+@jit(inline="always")
 def force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     """Force and torques of neck k, or its break (broken = 1, energy booked)."""
     kss = cs[k, KSS]
