@@ -114,8 +114,8 @@ def measure(sintered: bool, grains: int, steps: int, repeats: int) -> dict:
 
     phases = {
         "grain_pass": lambda: kern.kick_kick_drift(
-            sim.dt, st().pos, st().vel, st().frc, st().phi, st().rot, st().omega, st().trq, st().inv_mass,
-            st().inv_inertia, st().posref,
+            sim.dt, 0.25 * sim.skin**2, *(a.reshape(-1) for a in (st().pos, st().vel, st().frc)), st().phi,
+            st().rot.reshape(-1), st().omega, st().trq, st().inv_mass, st().inv_inertia, st().posref.reshape(-1),
         ),
         "neighbour_rebuild": lambda: kern.build_pairs(
             st().pos, st().radius, sim.skin, st().gcont, st().gn, st().ci, st().cj, st().nli, st().nlj,

@@ -21,7 +21,7 @@ class State:
     frc: np.ndarray
     phi: np.ndarray
     rot: np.ndarray
-    """(cos phi, sin phi) per grain, turned with phi at every step (see kernel.template.turn)."""
+    """(cos phi, sin phi) per grain, turned with phi at every step (see kernel.template.drift)."""
     omega: np.ndarray
     trq: np.ndarray
     radius: np.ndarray
