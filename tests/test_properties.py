@@ -68,7 +68,7 @@ class Pair:
                       radius=np.array([r1, r2]), mass=np.ones(2), reference_radius=R)
         vec, extra = model.pack(params, MAT, scene)
         self.md = (vec, np.zeros(len(model.ledger)), np.zeros(len(model.elastic_modes)), *extra)
-        self.cs = np.zeros((1, len(model.slots)))
+        self.cs = np.zeros((len(model.slots), 1))
         self.r1, self.r2 = r1, r2
         rest = model.rest_distance(params, MAT, r1, r2)
         function(model, "init")(self.md, self.cs, 0, r1, r2, rest, 0)
@@ -177,3 +177,50 @@ def test_action_equals_reaction(case):
 def test_every_shipped_model_is_covered():
     """A new built-in model must get a SAFE range here (and so these tests)."""
     assert {"jkr", "sinter", "rough", "linear"} <= set(MODELS)
+
+
+STEADY = [name for name in MODELS if registry().get("contact model", name).has("steady_force")]
+
+
+@settings(max_examples=150, deadline=None)
+@given(configs.filter(lambda case: case[0] in STEADY))
+def test_steady_force_is_force(case):
+    """Below every critical value the vectorised steady path handles the contact and
+    returns what ``force`` does, and the new value of its steady slot. ``force``
+    runs first (solving the JKR root to 1e-13 from the formation state), then
+    the steady path from there: forces and torques agree to 1e-12 of their
+    scale, floored at the rounding level FSCALE, TSCALE."""
+    pair, config = build(case)
+    model = registry().get("contact model", case[0])
+    steady = function(model, "steady_force")
+    f = pair.forces(*config)
+    g = pair.geometry(*config)
+    before = pair.cs.copy()
+    fn, ft, m1, m2, handled, value = steady(pair.md, pair.cs, 0, *g)
+    assert handled
+    assert np.array_equal(pair.cs, before), "steady_force must not write the state"
+    ncx, ncy = g[3], g[4]
+    fscale = max(1e-12 * np.hypot(*f[:2]), FSCALE)
+    assert abs(fn * ncx - ft * ncy - f[0]) < fscale and abs(fn * ncy + ft * ncx - f[1]) < fscale
+    tscale = max(1e-12 * abs(f[2]), 1e-12 * abs(f[3]), TSCALE)
+    assert abs(m1 - f[2]) < tscale and abs(m2 - f[3]) < tscale
+    if model.steady_slot is not None:
+        slot = model.slots.index(model.steady_slot)
+        assert value == pytest.approx(pair.cs[slot, 0], rel=1e-13, abs=0)
+
+
+@pytest.mark.parametrize("name", STEADY)
+@pytest.mark.parametrize("past", ["stretch", "turn"])
+def test_steady_force_declines_breaks_and_cuts(name, past):
+    """Past a critical value (a break in stretch, a cut or a break when the pointers
+    turn) the steady path says it cannot handle the contact, and books nothing."""
+    pair = Pair(name, 1.0, 0.0)
+    model = registry().get("contact model", name)
+    steady = function(model, "steady_force")
+    stretch, turn = (0.5, 0.0) if past == "stretch" else (0.0, 0.5)
+    dist = pair.dist0 * (1 + stretch)
+    config = [0.0, 0.0, -dist, 0.0, 0.0, 0.0, turn, turn]
+    booked = pair.md[1].copy()
+    *_, handled, _ = steady(pair.md, pair.cs, 0, *pair.geometry(*config))
+    assert not handled
+    assert np.array_equal(pair.md[1], booked)

@@ -85,21 +85,35 @@ def contact_root(d, y):
     to the right in one step. Valid for d >= -1.5 6^(-1/3) (the break point).
     Newton converges quadratically: after a step h the error is about
     g''/(2 g') h^2 = 18 y^2 h^2 / g', so the loop stops once that is below
-    1e-13 y; the usual warm start then costs one evaluation and one division
-    (g' -> 0 at the break point, where the test asks for smaller steps).
+    1e-13 y; from the previous step's root that takes one step for 90 % of
+    the contacts of a collision, two for 9 %, three for 1 % (g' -> 0 at the
+    break point, where the test asks for smaller steps).
     """
     if y <= Y_CRIT * (1.0 + 1e-9):
         y = 1.0 + max(d, 0.0)
     for _ in range(60):
-        y3 = y * y * y
-        gp = 12.0 * y3 - 2.0
-        step = (3.0 * y3 * y - 2.0 * y - d) / gp
-        y -= step
+        y, converged = newton_step(d, y)
         if y < Y_CRIT:
             y = Y_CRIT * (1.0 + 1e-9)
-        elif 18.0 * y * step * step <= 1e-13 * gp:
+        elif converged:
             break
     return y
+
+
+@jit
+def newton_step(d, y):
+    """One Newton step for 3 y^4 - 2 y = d from y: (new y, converged to 1e-13 y).
+
+    1/g' is taken before the residual: the division then depends on the
+    warm start only, not on d, and runs while d is computed (measured: -0.3
+    ns per contact).
+    """
+    y3 = y * y * y
+    gp = 12.0 * y3 - 2.0
+    inv_gp = 1.0 / gp
+    step = (3.0 * y3 * y - 2.0 * y - d) * inv_gp
+    y -= step
+    return y, 18.0 * y * step * step <= 1e-13 * gp
 
 
 @jit
@@ -109,26 +123,26 @@ def set_constants(cs, k, p, rstar):
     gamma = p[P_GAMMA]
     a0 = (9.0 * math.pi * gamma * rstar * rstar / e_star) ** (1.0 / 3.0)
     fc = 3.0 * math.pi * gamma * rstar
-    cs[k, A0] = a0
-    cs[k, FC] = fc
-    cs[k, D0] = a0 * a0 / (3.0 * rstar)
-    cs[k, DC] = a0 * a0 / (2.0 * 6.0 ** (1.0 / 3.0) * rstar)
-    cs[k, KR] = 4.0 * fc / rstar
-    cs[k, KT] = p[P_KT_FACTOR] * 8.0 * p[P_G] * a0 / (2.0 - p[P_NU])
-    cs[k, UTC] = (2.0 - p[P_NU]) * a0 / (16.0 * math.pi)
-    cs[k, RSTAR_ADH] = rstar
-    cs[k, INV_D0] = 3.0 * rstar / (a0 * a0)
+    cs[A0, k] = a0
+    cs[FC, k] = fc
+    cs[D0, k] = a0 * a0 / (3.0 * rstar)
+    cs[DC, k] = a0 * a0 / (2.0 * 6.0 ** (1.0 / 3.0) * rstar)
+    cs[KR, k] = 4.0 * fc / rstar
+    cs[KT, k] = p[P_KT_FACTOR] * 8.0 * p[P_G] * a0 / (2.0 - p[P_NU])
+    cs[UTC, k] = (2.0 - p[P_NU]) * a0 / (16.0 * math.pi)
+    cs[RSTAR_ADH, k] = rstar
+    cs[INV_D0, k] = 3.0 * rstar / (a0 * a0)
 
 
 @jit
 def form(md, cs, k, ri, rj, dist, rstar_adh):
     """Start contact k with adhesive radius rstar_adh; book the energy that appears."""
     set_constants(cs, k, md[0], rstar_adh)
-    cs[k, RSTAR] = ri * rj / (ri + rj)
-    y = contact_root((ri + rj - dist) * cs[k, INV_D0], 0.0)
-    cs[k, Y] = y
+    cs[RSTAR, k] = ri * rj / (ri + rj)
+    y = contact_root((ri + rj - dist) * cs[INV_D0, k], 0.0)
+    cs[Y, k] = y
     led = md[1]
-    led[L_FORM] -= normal_energy(cs[k, FC], cs[k, DC], y)
+    led[L_FORM] -= normal_energy(cs[FC, k], cs[DC, k], y)
     led[L_FORMED] += 1.0
 
 
@@ -181,70 +195,107 @@ def rolling_sliding(rstar, ri, rj, ncx, ncy, n1x, n1y, n2x, n2y):
 @jit
 def tangential_energy(cs, k, ri, rj, ncx, ncy, n1x, n1y, n2x, n2y):
     """1/2 k_r |xi|^2 + 1/2 k_t s^2 of contact k."""
-    xi2, s = rolling_sliding(cs[k, RSTAR], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
-    return 0.5 * cs[k, KR] * xi2 + 0.5 * cs[k, KT] * s * s
+    xi2, s = rolling_sliding(cs[RSTAR, k], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
+    return 0.5 * cs[KR, k] * xi2 + 0.5 * cs[KT, k] * s * s
+
+
+@jit
+def normal_force(cs, k, delta):
+    """JKR normal force of contact k at overlap delta; updates its root sqrt(a/a0)."""
+    y = contact_root(delta * cs[INV_D0, k], cs[Y, k])
+    cs[Y, k] = y
+    y3 = y * y * y
+    return 4.0 * cs[FC, k] * (y3 * y3 - y3)
+
+
+@jit
+def spring_torques(cs, k, s, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
+    """(ft, m1, m2) of the sliding spring at s and the rolling spring at the pointers n1, n2."""
+    ft, m1, m2 = sliding_force(cs[KT, k], s, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+    # Rolling: U_r = 1/2 k_r R*^2 |n1 + n2|^2 depends on the angles only.
+    rstar = cs[RSTAR, k]
+    roll = cs[KR, k] * rstar * rstar * (n1x * n2y - n1y * n2x)
+    return ft, m1 - roll, m2 + roll
+
+
+@jit(inline="always")
+def steady_force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
+    """:func:`force` of a contact that neither breaks nor slips this step.
+
+    Returns (fn, ft, m1, m2, handled, y) with y the new root (slot Y). Two
+    Newton steps from the previous root, enough for 99 % of the contacts of
+    a collision (see :func:`contact_root`); every test folds into
+    ``handled``, so there is no branch, loop or call and the kernel
+    vectorises it. handled = False for a break, a spring cut or a root not
+    converged: the kernel then calls :func:`force`.
+    """
+    delta = ri + rj - dist
+    d = delta * cs[INV_D0, k]
+    y0 = cs[Y, k]
+    y1, _ = newton_step(d, y0)
+    y, converged = newton_step(d, y1)
+    xi_c = md[0][P_XI_C]
+    xi2, s = rolling_sliding(cs[RSTAR, k], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
+    handled = (
+        (delta >= -cs[DC, k]) & (xi2 <= xi_c * xi_c) & (abs(s) <= cs[UTC, k]) & converged
+        & (y0 > Y_CRIT * (1.0 + 1e-9)) & (y1 >= Y_CRIT) & (y >= Y_CRIT)
+    )
+    y3 = y * y * y
+    fn = 4.0 * cs[FC, k] * (y3 * y3 - y3)
+    ft, m1, m2 = spring_torques(cs, k, s, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+    return fn, ft, m1, m2, handled, y
 
 
 @jit(inline="always")
 def force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     """Force and torques of contact k; cuts the springs past their critical values."""
     led = md[1]
-    fc = cs[k, FC]
-    dc = cs[k, DC]
+    fc = cs[FC, k]
+    dc = cs[DC, k]
     delta = ri + rj - dist
     if delta < -dc:
         # The rolling and sliding springs' stored energy goes with the contact.
         led[L_BREAK] += E_BREAK_COEFF * fc * dc + tangential_energy(cs, k, ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
         led[L_BROKEN] += 1.0
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1
+    fn = normal_force(cs, k, delta)
 
-    y = contact_root(delta * cs[k, INV_D0], cs[k, Y])
-    cs[k, Y] = y
-    y3 = y * y * y
-    fn = 4.0 * fc * (y3 * y3 - y3)
-
-    rstar = cs[k, RSTAR]
-    kr = cs[k, KR]
-    kt = cs[k, KT]
+    rstar = cs[RSTAR, k]
     xi_c = md[0][P_XI_C]
-    u_c = cs[k, UTC]
+    u_c = cs[UTC, k]
     dth1 = 0.0
     dth2 = 0.0
-
-    xi2, s = rolling_sliding(cs[k, RSTAR], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
+    xi2, s = rolling_sliding(rstar, ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
     if xi2 > xi_c * xi_c or abs(s) > u_c:
         a1, a2 = pointer_angles(ncx, ncy, n1x, n1y, n2x, n2y)
         if xi2 > xi_c * xi_c:
             dth1, dth2 = rolling_cut(a1, a2, ri, rj, rstar, xi_c)
-            led[L_ROLL] += kr * xi_c * (math.sqrt(xi2) - xi_c)
+            led[L_ROLL] += cs[KR, k] * xi_c * (math.sqrt(xi2) - xi_c)
             a1 += dth1
             a2 += dth2
         s = -(ri * math.sin(a1) + rj * math.sin(a2))
         if abs(s) > u_c:
             s_new = math.copysign(u_c, s)
             c = sliding_cut(a1, a2, ri, rj, s_new)
-            led[L_SLIDE] += kt * u_c * (abs(s) - u_c)
+            led[L_SLIDE] += cs[KT, k] * u_c * (abs(s) - u_c)
             dth1 += c
             dth2 += c
             s = s_new
         n1x, n1y = rotate(n1x, n1y, dth1)
         n2x, n2y = rotate(n2x, n2y, dth2)
-
-    ft, m1, m2 = sliding_force(kt, s, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
-    # Rolling: U_r = 1/2 k_r R*^2 |n1 + n2|^2 depends on the angles only.
-    roll = kr * rstar * rstar * (n1x * n2y - n1y * n2x)
-    return fn, ft, m1 - roll, m2 + roll, dth1, dth2, 0
+    ft, m1, m2 = spring_torques(cs, k, s, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+    return fn, ft, m1, m2, dth1, dth2, 0
 
 
 @jit
 def energy(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     """Add the stored normal, rolling and sliding energies of contact k into md[2]."""
     out = md[2]
-    y = contact_root((ri + rj - dist) * cs[k, INV_D0], cs[k, Y])
-    out[E_NORMAL] += normal_energy(cs[k, FC], cs[k, DC], y)
-    xi2, s = rolling_sliding(cs[k, RSTAR], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
-    out[E_ROLLING] += 0.5 * cs[k, KR] * xi2
-    out[E_SLIDING] += 0.5 * cs[k, KT] * s * s
+    y = contact_root((ri + rj - dist) * cs[INV_D0, k], cs[Y, k])
+    out[E_NORMAL] += normal_energy(cs[FC, k], cs[DC, k], y)
+    xi2, s = rolling_sliding(cs[RSTAR, k], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
+    out[E_ROLLING] += 0.5 * cs[KR, k] * xi2
+    out[E_SLIDING] += 0.5 * cs[KT, k] * s * s
 
 
 def params_vector(material, xi_c: float, kt_factor: float) -> np.ndarray:

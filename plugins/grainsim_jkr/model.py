@@ -99,13 +99,14 @@ LEDGER = (
     LedgerEntry("contacts_formed", kind="count"),
 )
 
-FUNCTIONS = {role: f"grainsim_jkr.law:{role}" for role in ("init", "force", "energy")}
+FUNCTIONS = {role: f"grainsim_jkr.law:{role}" for role in ("init", "force", "steady_force", "energy")}
 
 MODEL = ContactModel(
     name="jkr",
     params=JKRParams,
     functions=FUNCTIONS,
     slots=SLOTS,
+    steady_slot="y",
     ledger=LEDGER,
     elastic_modes=("normal", "rolling", "sliding"),
     role="touch",

@@ -43,7 +43,7 @@ def init(md, cs, k, ri, rj, dist, tag):
     """A new contact k: fix its rest length, book the energy the spring starts with."""
     p = md[0]
     rest = ri + rj - p[P_REST_OVERLAP]
-    cs[k, REST] = rest
+    cs[REST, k] = rest
     u = dist - rest
     led = md[1]
     led[L_FORM] -= 0.5 * p[P_K] * u * u
@@ -55,7 +55,7 @@ def force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     """Normal force -k u on grain i along nc; breaks past the critical extension."""
     p = md[0]
     kn = p[P_K]
-    u = dist - cs[k, REST]
+    u = dist - cs[REST, k]
     if u > p[P_BREAK_EXTENSION]:
         led = md[1]
         led[L_BREAK] += 0.5 * kn * u * u
@@ -67,7 +67,7 @@ def force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
 @jit
 def energy(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     """Add the stored energy 1/2 k u^2 of contact k into md[2]."""
-    u = dist - cs[k, REST]
+    u = dist - cs[REST, k]
     md[2][E_NORMAL] += 0.5 * md[0][P_K] * u * u
 
 

@@ -116,6 +116,7 @@ LEDGER = jkr.LEDGER + (
 FUNCTIONS = {
     "init": "grainsim_rough.law:init",
     "force": "grainsim_jkr.law:force",
+    "steady_force": "grainsim_jkr.law:steady_force",
     "energy": "grainsim_jkr.law:energy",
     "claim": "grainsim_rough.law:claim",
     "on_break": "grainsim_rough.law:on_break",
@@ -126,6 +127,7 @@ MODEL = ContactModel(
     params=RoughParams,
     functions=FUNCTIONS,
     slots=jkr.SLOTS,
+    steady_slot="y",
     ledger=LEDGER,
     elastic_modes=jkr.MODEL.elastic_modes,
     role="claim",

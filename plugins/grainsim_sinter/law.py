@@ -42,7 +42,7 @@ import math
 import numpy as np
 
 from grainsim.jit import jit
-from grainsim.pointers import sliding_force, unit_angle
+from grainsim.pointers import sliding_force, small_angle, unit_angle
 
 # Parameter vector (see model.pack).
 P_E, P_G, P_GAMMA, P_R0, P_BETA, P_A, P_KSS, P_KST, P_KSR, P_ENECK = range(10)
@@ -62,18 +62,18 @@ E_STRETCHING, E_SLIDING, E_ROLLING = range(3)
 def init(md, cs, k, ri, rj, dist, tag):
     """A new neck at rest at the current centre distance; it stores its own a, springs and L0."""
     p = md[0]
-    cs[k, L0] = dist
-    cs[k, A] = p[P_A]
-    cs[k, KSS] = p[P_KSS]
-    cs[k, KST] = p[P_KST]
-    cs[k, KSR] = p[P_KSR]
-    cs[k, ENECK] = p[P_ENECK]
+    cs[L0, k] = dist
+    cs[A, k] = p[P_A]
+    cs[KSS, k] = p[P_KSS]
+    cs[KST, k] = p[P_KST]
+    cs[KSR, k] = p[P_KSR]
+    cs[ENECK, k] = p[P_ENECK]
 
 
 @jit
 def levers(cs, k, ri, rj):
     """Lever arms h1, h2 of the sliding displacement: L0 split in the ratio of the radii."""
-    h = cs[k, L0] / (ri + rj)
+    h = cs[L0, k] / (ri + rj)
     return h * ri, h * rj
 
 
@@ -84,26 +84,63 @@ def bend_angle(n1x, n1y, n2x, n2y):
 
 
 @jit
+def stretch_slide(cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
+    """(u, s): stretch and sliding displacement of neck k."""
+    h1, h2 = levers(cs, k, ri, rj)
+    return dist - cs[L0, k], h1 * (-n1x * ncy + n1y * ncx) - h2 * (-n2x * ncy + n2y * ncx)
+
+
+@jit
 def displacements(cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     """(u, s, theta): stretch, sliding displacement and bending angle of neck k."""
-    h1, h2 = levers(cs, k, ri, rj)
-    u = dist - cs[k, L0]
-    s = h1 * (-n1x * ncy + n1y * ncx) - h2 * (-n2x * ncy + n2y * ncx)
+    u, s = stretch_slide(cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
     return u, s, bend_angle(n1x, n1y, n2x, n2y)
+
+
+@jit
+def neck_forces(cs, k, u, s, theta, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
+    """(fn, ft, m1, m2) of the three neck springs at (u, s, theta)."""
+    ksr = cs[KSR, k]
+    h1, h2 = levers(cs, k, ri, rj)
+    ft, m1, m2 = sliding_force(cs[KST, k], s, h1, h2, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+    # Bending: theta = phi_j - phi_i + const, U = 1/2 k_sr theta^2.
+    return -cs[KSS, k] * u, ft, m1 + ksr * theta, m2 - ksr * theta
+
+
+@jit
+def below_break(cs, k, u, s, theta):
+    """Whether every mode's energy is below the neck's break energy."""
+    e_neck = cs[ENECK, k]
+    return (
+        (0.5 * cs[KSS, k] * u * u < e_neck) & (0.5 * cs[KST, k] * s * s < e_neck) & (0.5 * cs[KSR, k] * theta * theta < e_neck)
+    )
+
+
+@jit(inline="always")
+def steady_force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
+    """:func:`force` of a neck that does not break this step: (fn, ft, m1, m2, handled, 0.0).
+
+    handled = False for a neck that breaks, or bends by more than the
+    small-angle series covers (|theta| > 0.1, far past theta_c): the kernel
+    then calls :func:`force`. No branch, loop or call: the kernel vectorises it.
+    """
+    # tan(theta / 2) of the bending angle (see bend_angle and grainsim.pointers.unit_angle).
+    t = -(n1x * n2y - n1y * n2x) / (1.0 - (n1x * n2x + n1y * n2y))
+    u, s = stretch_slide(cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+    theta = small_angle(t)
+    handled = (abs(t) <= 0.05) & below_break(cs, k, u, s, theta)
+    fn, ft, m1, m2 = neck_forces(cs, k, u, s, theta, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+    return fn, ft, m1, m2, handled, 0.0
 
 
 @jit(inline="always")
 def force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     """Force and torques of neck k, or its break (broken = 1, energy booked)."""
-    kss = cs[k, KSS]
-    kst = cs[k, KST]
-    ksr = cs[k, KSR]
-    e_neck = cs[k, ENECK]
     u, s, theta = displacements(cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
-    e_ss = 0.5 * kss * u * u
-    e_st = 0.5 * kst * s * s
-    e_sr = 0.5 * ksr * theta * theta
-    if e_ss >= e_neck or e_st >= e_neck or e_sr >= e_neck:
+    if not below_break(cs, k, u, s, theta):
+        e_ss = 0.5 * cs[KSS, k] * u * u
+        e_st = 0.5 * cs[KST, k] * s * s
+        e_sr = 0.5 * cs[KSR, k] * theta * theta
         led = md[1]
         total = e_ss + e_st + e_sr
         if e_sr >= e_ss and e_sr >= e_st:
@@ -116,13 +153,7 @@ def force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
             led[L_BREAK_STRETCH] += total
             led[L_N_STRETCH] += 1.0
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1
-
-    fn = -kss * u
-    h1, h2 = levers(cs, k, ri, rj)
-    ft, m1, m2 = sliding_force(kst, s, h1, h2, dist, ncx, ncy, n1x, n1y, n2x, n2y)
-    # Bending: theta = phi_j - phi_i + const, U = 1/2 k_sr theta^2.
-    m1 += ksr * theta
-    m2 -= ksr * theta
+    fn, ft, m1, m2 = neck_forces(cs, k, u, s, theta, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
     return fn, ft, m1, m2, 0.0, 0.0, 0
 
 
@@ -131,15 +162,15 @@ def energy(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     """Add the stored stretching, sliding and rolling (bending) energies of neck k into md[2]."""
     out = md[2]
     u, s, theta = displacements(cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
-    out[E_STRETCHING] += 0.5 * cs[k, KSS] * u * u
-    out[E_SLIDING] += 0.5 * cs[k, KST] * s * s
-    out[E_ROLLING] += 0.5 * cs[k, KSR] * theta * theta
+    out[E_STRETCHING] += 0.5 * cs[KSS, k] * u * u
+    out[E_SLIDING] += 0.5 * cs[KST, k] * s * s
+    out[E_ROLLING] += 0.5 * cs[KSR, k] * theta * theta
 
 
 @jit
 def site_halfwidth(md, cs, k, ri, rj):
     """Angular half-width asin(a / R0) of the scar a broken neck leaves on each grain."""
-    return math.asin(min(1.0, cs[k, A] / md[0][P_R0]))
+    return math.asin(min(1.0, cs[A, k] / md[0][P_R0]))
 
 
 def params_vector(material, reference_radius: float, beta: float, springs, e_neck: float) -> np.ndarray:

@@ -140,7 +140,7 @@ LEDGER = (
 
 ELASTIC_MODES = ("stretching", "sliding", "rolling")
 
-FUNCTIONS = {role: f"grainsim_sinter.law:{role}" for role in ("init", "force", "energy", "site_halfwidth")}
+FUNCTIONS = {role: f"grainsim_sinter.law:{role}" for role in ("init", "force", "steady_force", "energy", "site_halfwidth")}
 
 MODEL = ContactModel(
     name="sinter",

@@ -21,7 +21,7 @@ from grainsim.timestep import choose_time_step, time_unit
 
 CHECKPOINT = "checkpoint.pkl"
 CRASH = "crash_checkpoint.pkl"
-CHECKPOINT_FORMAT = 1
+CHECKPOINT_FORMAT = 2
 
 
 @attrs.define(eq=False)
@@ -230,7 +230,7 @@ def write_final_state(path: Path, sim: Simulation) -> None:
         np.savez_compressed(
             stream, positions=s.pos, velocities=s.vel, angles=s.phi, angular_velocities=s.omega, radii=s.radius,
             masses=s.mass, contacts=s.pairs(), contact_model=names[sim.contact_models()],
-            contact_state=s.cstate[: s.n_contacts], contact_pointers=s.cptr[: s.n_contacts],
+            contact_state=s.cstate[:, : s.n_contacts].T, contact_pointers=s.cptr[: s.n_contacts],
         )
 
 

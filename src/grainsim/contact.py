@@ -3,7 +3,7 @@
 A contact model is plain data (:class:`ContactModel`) naming
 
 * an attrs parameter class, validated when a config is loaded;
-* the per-contact state slots it owns (floats, one row per contact);
+* the per-contact state slots it owns (floats, one row of the state table per slot);
 * its ledger entries (energies it dissipates, events it counts) and elastic modes;
 * a module of ``@numba.njit`` functions with the fixed signatures below.
 
@@ -14,12 +14,13 @@ none of its code.
 
 Signatures of the jitted functions (``md`` is the model's data tuple,
 ``(params, ledger, elastic, *extra)``, built by :meth:`ContactModel.pack`;
-``cs`` the contact-state table, ``k`` the contact row; ``ri, rj`` the grain radii,
+``cs`` the contact-state table, slot-major: ``cs[SLOT, k]`` is slot SLOT of
+contact k; ``ri, rj`` the grain radii,
 ``dist`` the centre distance, ``nc`` the unit vector from grain j to grain i,
 ``n1``/``n2`` the world-frame contact pointers of grains i and j)::
 
     init(md, cs, k, ri, rj, dist, tag)                     -> None
-        fill cs[k] for a new contact; book any formation energy in md[1]
+        fill cs[:, k] for a new contact; book any formation energy in md[1]
     force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
         -> (fn, ft, m1, m2, dth1, dth2, broken)
         fn: force on grain i along nc (> 0 repulsive), ft along t = z x nc;
@@ -33,15 +34,29 @@ Rules the kernel relies on:
 
 * decorate the functions with :func:`grainsim.jit.jit` (numba ``njit`` with
   ``cache=True, error_model="numpy"``);
-* ``cs[k]`` is zeroed before ``init``; the table is as wide as the widest model
-  in the scene; rows are renumbered when a contact is removed (keep no row
-  numbers);
+* ``cs[:, k]`` is zeroed before ``init``; the table has as many slots as the
+  widest model in the scene; contacts are renumbered when one is removed
+  (keep no contact numbers);
 * ``energy`` adds into its buffer, never assigns;
 * forces and torques are the exact derivatives of what ``energy`` reports, and
   every energy that leaves the stored springs (a cut, a break, a formation)
   is booked in ``md[1]`` so the books close;
 * never change a contact's model inside ``force``: a broken contact returns
   ``broken = 1`` and the transition rule decides what forms next.
+
+Optional, and worth it for speed: the common case of ``force`` alone::
+
+    steady_force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+        -> (fn, ft, m1, m2, handled, value)
+        what ``force`` returns for a contact that neither breaks nor has a
+        spring cut this step, with handled = True; handled = False when it
+        cannot tell, and the kernel calls ``force`` for that contact.
+        ``value`` is the new value of the model's ``steady_slot`` (the kernel
+        stores it when handled). It must not write ``cs`` or ``md``, branch
+        only where LLVM can turn the branch into a select, loop and call
+        nothing: the kernel evaluates it for every contact in a loop that
+        LLVM vectorises (4 or 8 contacts per instruction). Without it every
+        contact takes ``force``, which is correct and about 1.7x slower.
 
 Optional, for models whose contacts leave a mark when they break::
 
@@ -103,6 +118,8 @@ class ContactModel:
     """``rest_distance(params, material, ri, rj) -> centre distance where the contact is at rest``."""
     constants: Callable[..., dict[str, float]] | None = None
     """``constants(params, material, radius) -> {name: value}`` for ``grainsim constants``."""
+    steady_slot: str | None = None
+    """The slot whose new value ``steady_force`` returns (None: it changes none)."""
     doc: str = ""
 
     def __attrs_post_init__(self):
@@ -111,6 +128,8 @@ class ContactModel:
             raise ValueError(f"contact model {self.name!r} lacks the functions {sorted(missing)}")
         if self.role == "claim" and not {"claim", "on_break"} <= set(self.functions):
             raise ValueError(f"contact model {self.name!r} has role 'claim' but no claim/on_break functions")
+        if self.steady_slot is not None and self.steady_slot not in self.slots:
+            raise ValueError(f"contact model {self.name!r}: steady_slot {self.steady_slot!r} is not one of its slots")
 
     def has(self, function: str) -> bool:
         """Whether the model provides the optional jitted ``function``."""

@@ -26,18 +26,24 @@ def rotate(x, y, angle):
 
 
 @jit
+def small_angle(u):
+    """2 atan(u) for |u| <= 0.05 (angles below 0.1 rad), by the series of atan
+    to u^11: exact to u^13 / 13 < 1e-18, and no libm call."""
+    u2 = u * u
+    return 2.0 * u * (1.0 - u2 * (1.0 / 3.0 - u2 * (0.2 - u2 * (1.0 / 7.0 - u2 * (1.0 / 9.0 - u2 * (1.0 / 11.0))))))
+
+
+@jit
 def unit_angle(y, x):
     """atan2(y, x) for a unit vector (x, y), without a libm call for small angles.
 
-    With u = tan(angle / 2) = y / (1 + x), |u| <= 0.05 (|angle| < 0.1 rad), the
-    series of atan to u^11 is exact to u^13 / 13 < 1e-18; larger angles go
-    to atan2. (The half-angle identity needs |(x, y)| = 1: contact pointers
-    and their products are unit vectors to rounding.)
+    u = tan(angle / 2) = y / (1 + x) (the half-angle identity needs
+    |(x, y)| = 1: contact pointers and their products are unit vectors to
+    rounding); :func:`small_angle` for |u| <= 0.05, atan2 otherwise.
     """
     u = y / (1.0 + x)
     if abs(u) <= 0.05:
-        u2 = u * u
-        return 2.0 * u * (1.0 - u2 * (1.0 / 3.0 - u2 * (0.2 - u2 * (1.0 / 7.0 - u2 * (1.0 / 9.0 - u2 * (1.0 / 11.0))))))
+        return small_angle(u)
     return math.atan2(y, x)
 
 

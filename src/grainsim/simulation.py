@@ -113,8 +113,8 @@ class Simulation:
         )
         self._retrying(
             lambda s: self.kernel.compute_forces(
-                s.pos, s.rot, s.frc, s.trq, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.gcont, s.gn,
-                s.nli, s.nlj, s.posref, s.cells, s.counts, self.skin, self.mdata, True,
+                s.pos, s.rot, s.frc, s.trq, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, s.cgeom,
+                s.csteady, s.gcont, s.gn, s.nli, s.nlj, s.posref, s.cells, s.counts, self.skin, self.mdata, True,
             )
         )
         self.ledger.start(self.state, self.kernel, self.mdata)
@@ -171,8 +171,8 @@ class Simulation:
         def chunk(s):
             return self.kernel.run_chunk(
                 int(nsteps), self.dt, self.skin, s.pos, s.vel, s.frc, s.phi, s.rot, s.omega, s.trq, s.radius,
-                s.inv_mass, s.inv_inertia, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.gcont, s.gn, s.nli, s.nlj,
-                s.posref, s.cells, s.counts, self.mdata,
+                s.inv_mass, s.inv_inertia, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, s.cgeom, s.csteady, s.gcont,
+                s.gn, s.nli, s.nlj, s.posref, s.cells, s.counts, self.mdata,
             )
 
         self._retrying(chunk)

@@ -5,7 +5,25 @@ from __future__ import annotations
 import attrs
 import numpy as np
 
-CONTACT_ARRAYS = ("ci", "cj", "cmodel", "cptr", "cstate")
+CONTACT_AXIS = {"ci": 0, "cj": 0, "cmodel": 0, "cptr": 0, "cpend": 0, "cstate": 1, "cgeom": 1, "csteady": 1}
+"""The contact arrays and the axis along which each holds the contacts."""
+
+GEOMETRY_ROWS = 9
+"""Rows of ``cgeom``: dist, ncx, ncy, n1x, n1y, n2x, n2y, ri, rj."""
+
+STEADY_ROWS = 6
+"""Rows of ``csteady``: fn, ft, m1, m2, handled (1.0 or 0.0), the steady slot's value."""
+
+
+def padded_capacity(n: int) -> int:
+    """A contact capacity of at least n that is 8 times an odd number.
+
+    The slot-major tables then have rows 64 x odd bytes apart, never a
+    multiple of 4 KB: rows a multiple of 4 KB apart share the L1 cache's
+    sets, and the force loop's 26 row streams evicted each other (measured:
+    4.4 against 6.6 ns per contact for the steady JKR pass at 8192 contacts).
+    """
+    return 8 * (2 * ((max(n, 1) + 15) // 16) + 1)
 
 
 @attrs.define(eq=False)
@@ -34,6 +52,13 @@ class State:
     cmodel: np.ndarray
     cptr: np.ndarray
     cstate: np.ndarray
+    """Contact state, slot-major (slots, capacity): ``cstate[slot, k]``."""
+    cpend: np.ndarray
+    """Scratch of the force loop: the contacts its steady pass left to the full law."""
+    cgeom: np.ndarray
+    """Scratch of the force loop: each contact's geometry (see GEOMETRY_ROWS)."""
+    csteady: np.ndarray
+    """Scratch of the force loop: each contact's steady-force result (see STEADY_ROWS)."""
     gcont: np.ndarray
     gn: np.ndarray
     nli: np.ndarray
@@ -47,7 +72,7 @@ class State:
     def empty(cls, pos, vel, phi, omega, radius, mass, n_slots, contact_capacity=None, grain_contacts=8):
         """A state for grains with no contact yet; capacities grow on demand."""
         n = len(radius)
-        cap = contact_capacity or max(16, 4 * n)
+        cap = padded_capacity(contact_capacity or 4 * n)
         posref = np.full((n, 2), np.inf)  # forces a neighbour-list build at the first step
         mass = np.array(mass, dtype=np.float64).reshape(n)
         inertia = 0.4 * mass * np.asarray(radius, dtype=np.float64) ** 2
@@ -68,7 +93,10 @@ class State:
             cj=np.zeros(cap, dtype=np.int64),
             cmodel=np.zeros(cap, dtype=np.int64),
             cptr=np.zeros((cap, 4)),
-            cstate=np.zeros((cap, max(1, n_slots))),
+            cstate=np.zeros((max(1, n_slots), cap)),
+            cpend=np.zeros(cap, dtype=np.int64),
+            cgeom=np.zeros((GEOMETRY_ROWS, cap)),
+            csteady=np.zeros((STEADY_ROWS, cap)),
             gcont=np.zeros((n, grain_contacts), dtype=np.int64),
             gn=np.zeros(n, dtype=np.int64),
             nli=np.zeros(max(64, 8 * n), dtype=np.int64),
@@ -107,11 +135,13 @@ class State:
     def grow(self, what: str) -> None:
         """Double the capacity named by a kernel status (see kernel.status)."""
         if what == "contacts":
-            cap = 2 * len(self.ci)
-            for name in CONTACT_ARRAYS:
+            cap = padded_capacity(2 * len(self.ci))
+            for name, axis in CONTACT_AXIS.items():
                 old = getattr(self, name)
-                new = np.zeros((cap,) + old.shape[1:], dtype=old.dtype)
-                new[: len(old)] = old
+                shape = list(old.shape)
+                shape[axis] = cap
+                new = np.zeros(shape, dtype=old.dtype)
+                new[(slice(None),) * axis + (slice(0, old.shape[axis]),)] = old
                 setattr(self, name, new)
         elif what == "grain_contacts":
             new = np.zeros((self.n_grains, 2 * self.gcont.shape[1]), dtype=np.int64)

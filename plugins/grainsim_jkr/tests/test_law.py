@@ -24,7 +24,7 @@ C = jkr_constants(JKRParams(), MAT, R)
 def contact(r1=R, r2=R, dist=None, xi_c=2e-10):
     """(md, cs) of one fresh contact between grains of radii r1, r2."""
     md = (law.params_vector(MAT, xi_c, 1.0), np.zeros(6), np.zeros(3))
-    cs = np.zeros((1, len(SLOTS)))
+    cs = np.zeros((len(SLOTS), 1))
     rstar = r1 * r2 / (r1 + r2)
     d0 = (9 * math.pi * MAT.gamma * rstar**2 / MAT.E_star) ** (2 / 3) / (3 * rstar)
     law.init(md, cs, 0, r1, r2, r1 + r2 - d0 if dist is None else dist, 0)
@@ -139,19 +139,19 @@ def test_sliding_spring_cuts_at_u_t_c():
     """Both grains turn the same way: pure sliding. |s| never exceeds u_t_c and
     what is cut is booked as sliding friction, nothing as rolling."""
     md, cs = contact()
-    u_c = cs[0, law.UTC]
+    u_c = cs[law.UTC, 0]
     steps = 2000
     b1, b2 = drive(md, cs, R, R, steps, lambda n: 1e-2 * n / steps, lambda n: 1e-2 * n / steps, lambda n: 0.0)
     assert md[1][law.L_ROLL] == 0.0
     # Total slip 2R * 0.01 = 2e-9 m; all but the first u_c of it dissipates k_t u_c per unit length.
     slip = 2 * R * math.sin(1e-2)
-    assert md[1][law.L_SLIDE] == approx(cs[0, law.KT] * u_c * (slip - u_c), rel=2e-3)
+    assert md[1][law.L_SLIDE] == approx(cs[law.KT, 0] * u_c * (slip - u_c), rel=2e-3)
     energy = np.zeros(3)
     md2 = (md[0], md[1], energy)
     n1, n2 = rot(b1, 1e-2), rot(b2, 1e-2)
     # The stored sliding energy sits at 1/2 k_t u_c^2 after the cuts.
     law.energy(md2, cs, 0, R, R, 2 * R - C["delta_0"], 1.0, 0.0, *n1, *n2)
-    assert energy[law.E_SLIDING] == approx(0.5 * cs[0, law.KT] * u_c**2, rel=1e-9)
+    assert energy[law.E_SLIDING] == approx(0.5 * cs[law.KT, 0] * u_c**2, rel=1e-9)
     assert energy[law.E_ROLLING] < 1e-30
 
 

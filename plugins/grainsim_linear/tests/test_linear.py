@@ -111,7 +111,7 @@ def test_parameters_are_validated():
 def fresh(params=LinearParams(), ri=R, rj=R):
     """Model data and one formed contact, as the kernel would hold them."""
     md = (law.params_vector(params.k, params.rest_overlap, params.break_extension), np.zeros(4), np.zeros(1))
-    cs = np.zeros((1, len(MODEL.slots)))
+    cs = np.zeros((len(MODEL.slots), 1))
     law.init(md, cs, 0, ri, rj, ri + rj, 0)
     return md, cs
 

@@ -139,9 +139,9 @@ def _pull(tag, md=None, ri=R, rj=R, n=20000):
     Returns (contact slots after formation, forces along the pull, dist at break).
     """
     md = md or new_md()
-    cs = np.zeros((1, len(MODEL.slots)))
+    cs = np.zeros((len(MODEL.slots), 1))
     law.init(md, cs, 0, ri, rj, ri + rj, tag)
-    slots = cs[0].copy()
+    slots = cs[:, 0].copy()
     d0, dc = slots[jkr_law.D0], slots[jkr_law.DC]
     dists = ri + rj + np.linspace(-d0, 1.05 * dc, n)
     forces = []
@@ -201,9 +201,9 @@ def test_rough_force_is_minus_gradient_of_energy():
     """Along the normal, fn = -dU/d(dist) for the JKR functions running on rough slots (central differences,
     step 1e-5 delta_c, tolerance 1e-5 F_c: the energy is smooth on the step's scale)."""
     md = new_md()
-    cs = np.zeros((1, len(MODEL.slots)))
+    cs = np.zeros((len(MODEL.slots), 1))
     law.init(md, cs, 0, R, R, 2 * R, 3)
-    fc, dc, d0 = cs[0, jkr_law.FC], cs[0, jkr_law.DC], cs[0, jkr_law.D0]
+    fc, dc, d0 = cs[jkr_law.FC, 0], cs[jkr_law.DC, 0], cs[jkr_law.D0, 0]
 
     def energy(dist):
         md[2][:] = 0.0

@@ -91,7 +91,7 @@ def test_broken_neck_leaves_sites_and_the_new_contact_is_rough():
     assert gap > 0  # no contact while dist > 2 R': the neck's rest length is not the touch distance
     assert sim.contact_models().tolist() == [rough_id]
     # Rough on both sides (tag 3): the adhesion sees R* = f R' / 2.
-    assert sim.state.cstate[0, jkr_law.RSTAR_ADH] == approx(0.1 * RP / 2, rel=1e-14)
+    assert sim.state.cstate[jkr_law.RSTAR_ADH, 0] == approx(0.1 * RP / 2, rel=1e-14)
     rough_ledger = dict(zip((e.name for e in ROUGH.ledger), sim.mdata[rough_id][1]))
     jkr_ledger = dict(zip((e.name for e in JKR.ledger), sim.mdata[0][1]))
     assert rough_ledger["contacts_formed"] == 1 and jkr_ledger["contacts_formed"] == 0
@@ -108,7 +108,7 @@ def test_without_rough_the_new_contact_is_jkr_and_no_site_exists():
     gap = _run_until_contact(sim)
     assert gap > 0
     assert sim.contact_models().tolist() == [sim.scene.model_id("jkr")]
-    assert sim.state.cstate[0, jkr_law.RSTAR_ADH] == approx(RP / 2, rel=1e-14)  # the shrunk R'
+    assert sim.state.cstate[jkr_law.RSTAR_ADH, 0] == approx(RP / 2, rel=1e-14)  # the shrunk R'
     assert sim.books()["counts"]["necks_broken_stretching"] == 1
 
     full = Simulation(_scene(FULL), dt=DT, skin=0.2 * R0)

@@ -40,7 +40,7 @@ def new_neck(ri=RP, rj=RP, dist=L_REST, params=PARAMS):
     vec, extra = pack(params, MAT, _Scene())
     assert extra == ()
     md = (vec, np.zeros(len(MODEL.ledger)), np.zeros(len(MODEL.elastic_modes)))
-    cs = np.zeros((1, len(MODEL.slots)))
+    cs = np.zeros((len(MODEL.slots), 1))
     law.init(md, cs, 0, ri, rj, dist, 0)
     return md, cs
 
@@ -99,7 +99,7 @@ def test_constants_are_the_geometry_modules():
 
 def test_init_stores_rest_length_radius_and_springs():
     md, cs = new_neck(dist=L_REST * (1 + 1e-3))
-    row = dict(zip(MODEL.slots, cs[0]))
+    row = dict(zip(MODEL.slots, cs[:, 0]))
     assert row["L0"] == L_REST * (1 + 1e-3)
     assert row["a"] == approx(0.7 * R0, rel=1e-15)
     assert (row["k_ss"], row["k_st"], row["k_sr"]) == (C["k_ss"], C["k_st"], C["k_sr"])

@@ -13,7 +13,6 @@ import numpy as np
 from grainsim.jit import jit
 
 
-@jit(allocates=True)
 def first_touch(fixed: np.ndarray, moving: np.ndarray, direction: np.ndarray, contact_distance: float):
     """First contact when `moving` translates along unit vector `direction`.
 
@@ -27,23 +26,31 @@ def first_touch(fixed: np.ndarray, moving: np.ndarray, direction: np.ndarray, co
 
     Returns (s, i, j); s is +inf (and i = j = -1) when no pair ever touches.
     """
-    ux, uy = direction[0], direction[1]
+    ux, uy = float(direction[0]), float(direction[1])
     # Perpendicular coordinate (unit vector (-uy, ux)): a pair can touch only
     # if the perpendicular coordinates differ by at most contact_distance.
+    # Sorting and the binary searches run in numpy: numba's sort takes ~3 s
+    # to compile, a large part of a cold start.
     fixed_perp = -fixed[:, 0] * uy + fixed[:, 1] * ux
+    moving_perp = -moving[:, 0] * uy + moving[:, 1] * ux
     order = np.argsort(fixed_perp)
     sorted_perp = fixed_perp[order]
+    lo = np.searchsorted(sorted_perp, moving_perp - contact_distance, side="left")
+    hi = np.searchsorted(sorted_perp, moving_perp + contact_distance, side="right")
+    return _first_touch_scan(fixed, moving, ux, uy, float(contact_distance), order, sorted_perp, moving_perp, lo, hi)
+
+
+@jit
+def _first_touch_scan(fixed, moving, ux, uy, contact_distance, order, sorted_perp, moving_perp, lo, hi):
+    """The smallest touching root over the candidate pairs order[lo[j]:hi[j]] of each moving j."""
     best_s, best_i, best_j = np.inf, -1, -1
     d2 = contact_distance * contact_distance
     for j in range(moving.shape[0]):
-        moving_perp = -moving[j, 0] * uy + moving[j, 1] * ux
-        lo = np.searchsorted(sorted_perp, moving_perp - contact_distance, side="left")
-        hi = np.searchsorted(sorted_perp, moving_perp + contact_distance, side="right")
-        for k in range(lo, hi):
+        for k in range(lo[j], hi[j]):
             i = order[k]
             # The perpendicular offset from the projections directly, not from
             # |w|^2 - (w.u)^2, which cancels badly for distant pairs.
-            w_perp = moving_perp - sorted_perp[k]
+            w_perp = moving_perp[j] - sorted_perp[k]
             discriminant = d2 - w_perp * w_perp
             if discriminant < 0.0:
                 continue
@@ -54,25 +61,32 @@ def first_touch(fixed: np.ndarray, moving: np.ndarray, direction: np.ndarray, co
     return best_s, best_i, best_j
 
 
-@jit(allocates=True)
 def pairs_within(a: np.ndarray, b: np.ndarray, threshold: float) -> np.ndarray:
     """All cross pairs (i in `a`, j in `b`) with centre distance <= `threshold`,
     as a (K, 2) int64 array of (i, j) in order of j, then of a's x coordinate."""
     order = np.argsort(a[:, 0])
     sorted_x = a[order, 0]
+    lo = np.searchsorted(sorted_x, b[:, 0] - threshold, side="left")
+    hi = np.searchsorted(sorted_x, b[:, 0] + threshold, side="right")
+    threshold = float(threshold)
+    pairs = np.empty((_scan_pairs(a, b, threshold, order, lo, hi, np.empty((0, 2), dtype=np.int64)), 2), np.int64)
+    _scan_pairs(a, b, threshold, order, lo, hi, pairs)
+    return pairs
+
+
+@jit
+def _scan_pairs(a, b, threshold, order, lo, hi, out):
+    """Count the pairs within ``threshold``, writing them into ``out`` if it has room for them."""
     t2 = threshold * threshold
-    found = []
+    n = 0
     for j in range(b.shape[0]):
-        lo = np.searchsorted(sorted_x, b[j, 0] - threshold, side="left")
-        hi = np.searchsorted(sorted_x, b[j, 0] + threshold, side="right")
-        for k in range(lo, hi):
+        for k in range(lo[j], hi[j]):
             i = order[k]
             dx = b[j, 0] - a[i, 0]
             dy = b[j, 1] - a[i, 1]
             if dx * dx + dy * dy <= t2:
-                found.append((i, j))
-    pairs = np.empty((len(found), 2), dtype=np.int64)
-    for n in range(len(found)):
-        pairs[n, 0] = found[n][0]
-        pairs[n, 1] = found[n][1]
-    return pairs
+                if n < out.shape[0]:
+                    out[n, 0] = i
+                    out[n, 1] = j
+                n += 1
+    return n

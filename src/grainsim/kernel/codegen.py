@@ -66,6 +66,38 @@ def _dispatch(models, call: str, returns: bool) -> list[str]:
     return lines
 
 
+GEOMETRY = "cgeom[G_RI, k], cgeom[G_RJ, k], " + ", ".join(
+    f"cgeom[G_{row}, k]" for row in ("DIST", "NCX", "NCY", "N1X", "N1Y", "N2X", "N2Y")
+)
+
+
+def _steady_loops(models) -> list[str]:
+    """One loop over the contacts per model with a steady force (masked when the scene has several)."""
+    lines = []
+    for i, model in enumerate(models):
+        if not model.has("steady_force"):
+            continue
+        call = f"fn, ft, m1, m2, handled, value = steady_force_{i}(mdata[{i}], cstate, k, {GEOMETRY})"
+        results = {"S_FN": "fn", "S_FT": "ft", "S_M1": "m1", "S_M2": "m2", "HANDLED": "1.0 if handled else 0.0",
+                   "S_VALUE": "value"}
+        stores = [f"csteady[{row}, k] = {value}" for row, value in results.items()]
+        if len(models) == 1:
+            lines += ["for k in range(n):", "    " + call] + ["    " + line for line in stores]
+        else:
+            # Masked stores: LLVM vectorises the loop over all contacts.
+            lines += ["for k in range(n):", f"    if cmodel[k] == {i}:", "        " + call]
+            lines += ["        " + line for line in stores]
+    return lines or ["pass"]
+
+
+def _steady_slots(models) -> list[str]:
+    lines = []
+    for i, model in enumerate(models):
+        if model.steady_slot is not None:
+            lines += [f"if mid == {i}:", f"    return {model.slots.index(model.steady_slot)}"]
+    return lines + ["return -1"]
+
+
 def kernel_source(models, touch: int) -> str:
     """The kernel module specialised to ``models`` (ids are their positions)."""
     source = inspect.getsource(template)
@@ -83,12 +115,14 @@ def kernel_source(models, touch: int) -> str:
     source = _replace_block(
         source, "energy", _dispatch(models, "energy_{i}(mdata[{i}], " + geometry + ")", False)
     )
+    source = _replace_block(source, "steady_loops", _steady_loops(models))
+    source = _replace_block(source, "steady_slot", _steady_slots(models))
 
     claim = []
     for i, model in enumerate(models):
         if model.role == "claim":
-            claim += [f"tag = claim_{i}(mdata[{i}], i, j, ai, aj)", "if tag != 0:", f"    return {i}, tag"]
-    source = _replace_block(source, "claim", claim + [f"return {touch}, 0"])
+            claim += [f"tag = claim_{i}(mdata[{i}], i, j, ai, aj)", "if tag != 0:", f"    return np.int64({i}), tag"]
+    source = _replace_block(source, "claim", claim + [f"return np.int64({touch}), NO_TAG"])
 
     leavers = [i for i, m in enumerate(models) if m.has("site_halfwidth")]
     listeners = [i for i, m in enumerate(models) if m.has("on_break")]

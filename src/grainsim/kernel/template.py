@@ -29,6 +29,15 @@ from grainsim.kernel.status import CONTACTS_FULL, GRAIN_CONTACTS_FULL, NON_FINIT
 
 N_CONTACTS, N_PAIRS, N_STEPS = 0, 1, 2
 
+# Integers passed to jitted calls are typed int64, never literals: numba
+# compiles a callee once more for each literal argument type it sees
+# (measured: 10 of 58 kernel functions compiled twice, about 2 s of a cold start).
+NO_TAG = np.int64(0)
+
+# Rows of the force loop's scratch arrays (see grainsim.state.GEOMETRY_ROWS, STEADY_ROWS).
+G_DIST, G_NCX, G_NCY, G_N1X, G_N1Y, G_N2X, G_N2Y, G_RI, G_RJ = range(9)
+S_FN, S_FT, S_M1, S_M2, HANDLED, S_VALUE = range(6)
+
 
 @jit
 def model_init(mdata, mid, cs, k, ri, rj, dist, tag):
@@ -44,6 +53,26 @@ def model_force(mdata, mid, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     # <generated:force>
     return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0
     # </generated:force>
+
+
+@jit
+def steady_slot(mid):
+    """Dispatch: the state slot model ``mid``'s steady force updates (-1: none)."""
+    # <generated:steady_slot>
+    return -1
+    # </generated:steady_slot>
+
+
+@jit
+def steady_forces(mdata, cmodel, cstate, cgeom, csteady, n):
+    """Every contact's steady force into ``csteady``: one loop per model, which LLVM vectorises.
+
+    A contact whose model has no steady force, or whose steady force cannot
+    tell, is left with handled = 0.
+    """
+    csteady[HANDLED, :n] = 0.0
+    # <generated:steady_loops>
+    # </generated:steady_loops>
 
 
 @jit
@@ -98,8 +127,8 @@ def add_contact(i, j, mid, tag, b1x, b1y, b2x, b2y, dist, radius, ci, cj, cmodel
     cptr[k, 2] = b2x
     cptr[k, 3] = b2y
     cmodel[k] = mid
-    for s in range(cstate.shape[1]):
-        cstate[k, s] = 0.0
+    for s in range(cstate.shape[0]):
+        cstate[s, k] = 0.0
     model_init(mdata, mid, cstate, k, radius[i], radius[j], dist, tag)
     gcont[i, gn[i]] = k
     gn[i] += 1
@@ -139,8 +168,8 @@ def remove_contact(k, ci, cj, cmodel, cptr, cstate, gcont, gn, counts):
         cmodel[k] = cmodel[last]
         for c in range(cptr.shape[1]):
             cptr[k, c] = cptr[last, c]
-        for c in range(cstate.shape[1]):
-            cstate[k, c] = cstate[last, c]
+        for c in range(cstate.shape[0]):
+            cstate[c, k] = cstate[c, last]
         _renumber(gcont, gn, ci[k], last, k)
         _renumber(gcont, gn, cj[k], last, k)
     counts[N_CONTACTS] = last
@@ -179,7 +208,7 @@ def open_contacts(pairs, mids, pos, rot, radius, ci, cj, cmodel, cptr, cstate, g
         dist = math.sqrt(dx * dx + dy * dy)
         b1x, b1y, b2x, b2y = body_pointers(rot, i, j, dx / dist, dy / dist)
         status = add_contact(
-            i, j, mids[p], 0, b1x, b1y, b2x, b2y, dist, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, counts, mdata
+            i, j, mids[p], NO_TAG, b1x, b1y, b2x, b2y, dist, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, counts, mdata
         )
         if status != OK:
             return status
@@ -188,8 +217,8 @@ def open_contacts(pairs, mids, pos, rot, radius, ci, cj, cmodel, cptr, cstate, g
 
 @jit
 def compute_forces(
-    pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, posref, cells, counts, skin, mdata,
-    rebuild,
+    pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, posref, cells,
+    counts, skin, mdata, rebuild,
 ):
     """Forces and torques at the current positions; opens and closes contacts.
 
@@ -203,69 +232,134 @@ def compute_forces(
     status = form_contacts(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata)
     if status != OK:
         return status
-    return contact_forces(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata)
+    return contact_forces(
+        pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, counts,
+        mdata,
+    )
 
 
 @jit
-def contact_forces(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata):
-    """Every contact's force and torques, summed on the grains; removes the contacts that break."""
+def contact_forces(
+    pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, counts, mdata,
+):
+    """Every contact's force and torques, summed on the grains; removes the contacts that break.
+
+    Four passes over the contacts: their geometry into ``cgeom`` (gathers
+    from the grain arrays); the laws' steady forces into ``csteady``
+    (vectorised: contiguous rows in, contiguous rows out); the sums onto the
+    grains (scatters), listing in ``cpend`` the contacts the steady pass did
+    not handle; and the full ``force`` for those (spring cuts, breaks).
+    Measured for 2046 JKR contacts: 16.5 -> ~10 ns per contact against one
+    loop calling ``force``.
+    """
+    n = counts[N_CONTACTS]
+    for k in range(n):
+        # Unsigned grain indices: numba then emits no negative-index
+        # wraparound per access (measured: -7 % per contact).
+        gi = np.uint64(ci[k])
+        gj = np.uint64(cj[k])
+        dist, ncx, ncy, n1x, n1y, n2x, n2y = contact_geometry(pos, rot, cptr, k, gi, gj)
+        cgeom[G_DIST, k] = dist
+        cgeom[G_NCX, k] = ncx
+        cgeom[G_NCY, k] = ncy
+        cgeom[G_N1X, k] = n1x
+        cgeom[G_N1Y, k] = n1y
+        cgeom[G_N2X, k] = n2x
+        cgeom[G_N2Y, k] = n2y
+        cgeom[G_RI, k] = radius[gi]
+        cgeom[G_RJ, k] = radius[gj]
+    steady_forces(mdata, cmodel, cstate, cgeom, csteady, n)
     frc[:, :] = 0.0
     trq[:] = 0.0
-    k = 0
-    while k < counts[N_CONTACTS]:
+    pending = 0
+    for k in range(n):
+        if csteady[HANDLED, k] != 0.0:
+            slot = steady_slot(cmodel[k])
+            if slot >= 0:
+                cstate[slot, k] = csteady[S_VALUE, k]
+            add_to_grains(
+                frc, trq, np.uint64(ci[k]), np.uint64(cj[k]), csteady[S_FN, k], csteady[S_FT, k], csteady[S_M1, k],
+                csteady[S_M2, k], cgeom[G_NCX, k], cgeom[G_NCY, k],
+            )
+        else:
+            cpend[pending] = k
+            pending += 1
+    # Descending rows: removing a contact moves the last one into its row,
+    # and the last one is never still pending.
+    for p in range(pending - 1, -1, -1):
+        k = cpend[p]
         i = ci[k]
         j = cj[k]
-        # Unsigned copies index the grain arrays: numba then emits no
-        # negative-index wraparound per access (measured: -7 % per contact).
-        gi = np.uint64(i)
-        gj = np.uint64(j)
-        dx = pos[gi, 0] - pos[gj, 0]
-        dy = pos[gi, 1] - pos[gj, 1]
-        dist = math.sqrt(dx * dx + dy * dy)
-        inv = 1.0 / dist
-        ncx = dx * inv
-        ncy = dy * inv
-        c1, s1 = rot[gi, 0], rot[gi, 1]
-        c2, s2 = rot[gj, 0], rot[gj, 1]
-        b1x, b1y, b2x, b2y = cptr[k, 0], cptr[k, 1], cptr[k, 2], cptr[k, 3]
+        ncx = cgeom[G_NCX, k]
+        ncy = cgeom[G_NCY, k]
         fn, ft, m1, m2, dth1, dth2, broken = model_force(
-            mdata, cmodel[k], cstate, k, radius[gi], radius[gj], dist, ncx, ncy,
-            c1 * b1x - s1 * b1y, s1 * b1x + c1 * b1y, c2 * b2x - s2 * b2y, s2 * b2x + c2 * b2y,
+            mdata, cmodel[k], cstate, k, cgeom[G_RI, k], cgeom[G_RJ, k], cgeom[G_DIST, k], ncx, ncy,
+            cgeom[G_N1X, k], cgeom[G_N1Y, k], cgeom[G_N2X, k], cgeom[G_N2Y, k],
         )
         if broken:
             on_break(mdata, cmodel[k], cstate, k, i, j, radius[i], radius[j],
-                     math.atan2(b1y, b1x), math.atan2(b2y, b2x))
+                     math.atan2(cptr[k, 1], cptr[k, 0]), math.atan2(cptr[k, 3], cptr[k, 2]))
             remove_contact(k, ci, cj, cmodel, cptr, cstate, gcont, gn, counts)
             # The pair may touch again before the next rebuild.
-            p = counts[N_PAIRS]
-            if p >= nli.shape[0]:
+            q = counts[N_PAIRS]
+            if q >= nli.shape[0]:
                 return PAIRS_FULL
-            nli[p] = i
-            nlj[p] = j
-            counts[N_PAIRS] = p + 1
+            nli[q] = i
+            nlj[q] = j
+            counts[N_PAIRS] = q + 1
             continue
         if dth1 != 0.0 or dth2 != 0.0:
-            # 2D rotations commute: a world rotation is the same body rotation.
-            c, s = math.cos(dth1), math.sin(dth1)
-            cptr[k, 0], cptr[k, 1] = c * b1x - s * b1y, s * b1x + c * b1y
-            c, s = math.cos(dth2), math.sin(dth2)
-            cptr[k, 2], cptr[k, 3] = c * b2x - s * b2y, s * b2x + c * b2y
-        fx = fn * ncx - ft * ncy
-        fy = fn * ncy + ft * ncx
-        frc[gi, 0] += fx
-        frc[gi, 1] += fy
-        frc[gj, 0] -= fx
-        frc[gj, 1] -= fy
-        trq[gi] += m1
-        trq[gj] += m2
-        k += 1
+            turn_pointers(cptr, k, dth1, dth2)
+        add_to_grains(frc, trq, np.uint64(i), np.uint64(j), fn, ft, m1, m2, ncx, ncy)
     return OK
+
+
+@jit
+def contact_geometry(pos, rot, cptr, k, gi, gj):
+    """Centre distance, unit vector nc from grain j to i, and the world-frame pointers of contact k."""
+    dx = pos[gi, 0] - pos[gj, 0]
+    dy = pos[gi, 1] - pos[gj, 1]
+    dist = math.sqrt(dx * dx + dy * dy)
+    inv = 1.0 / dist
+    c1, s1 = rot[gi, 0], rot[gi, 1]
+    c2, s2 = rot[gj, 0], rot[gj, 1]
+    b1x, b1y, b2x, b2y = cptr[k, 0], cptr[k, 1], cptr[k, 2], cptr[k, 3]
+    return (
+        dist, dx * inv, dy * inv,
+        c1 * b1x - s1 * b1y, s1 * b1x + c1 * b1y, c2 * b2x - s2 * b2y, s2 * b2x + c2 * b2y,
+    )
+
+
+@jit
+def add_to_grains(frc, trq, gi, gj, fn, ft, m1, m2, ncx, ncy):
+    """Add a contact's force (fn along nc, ft along t = z x nc) and torques to grains i and j."""
+    fx = fn * ncx - ft * ncy
+    fy = fn * ncy + ft * ncx
+    frc[gi, 0] += fx
+    frc[gi, 1] += fy
+    frc[gj, 0] -= fx
+    frc[gj, 1] -= fy
+    trq[gi] += m1
+    trq[gj] += m2
+
+
+@jit
+def turn_pointers(cptr, k, dth1, dth2):
+    """Turn contact k's body-frame pointers by the angles a spring cut asked for.
+
+    2D rotations commute: a world rotation is the same body rotation.
+    """
+    b1x, b1y, b2x, b2y = cptr[k, 0], cptr[k, 1], cptr[k, 2], cptr[k, 3]
+    c, s = math.cos(dth1), math.sin(dth1)
+    cptr[k, 0], cptr[k, 1] = c * b1x - s * b1y, s * b1x + c * b1y
+    c, s = math.cos(dth2), math.sin(dth2)
+    cptr[k, 2], cptr[k, 3] = c * b2x - s * b2y, s * b2x + c * b2y
 
 
 @jit
 def run_chunk(
     nsteps, dt, skin, pos, vel, frc, phi, rot, omega, trq, radius, inv_mass, inv_inertia,
-    ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, posref, cells, counts, mdata,
+    ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, posref, cells, counts, mdata,
 ):
     """Advance ``nsteps`` velocity-Verlet steps; returns (status, steps done).
 
@@ -285,8 +379,8 @@ def run_chunk(
     far = kick_drift(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv_inertia, reff)
     for step in range(nsteps):
         status = compute_forces(
-            pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, posref, cells, counts, skin,
-            mdata, far > 0,
+            pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, posref,
+            cells, counts, skin, mdata, far > 0,
         )
         if status != OK:
             return status, step
@@ -430,15 +524,7 @@ def kick_kick_drift(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass
 def elastic_energies(pos, rot, radius, ci, cj, cmodel, cptr, cstate, counts, mdata):
     """Stored elastic energy of every contact, added by mode into each model's buffer."""
     for k in range(counts[N_CONTACTS]):
-        i = ci[k]
-        j = cj[k]
-        dx = pos[i, 0] - pos[j, 0]
-        dy = pos[i, 1] - pos[j, 1]
-        dist = math.sqrt(dx * dx + dy * dy)
-        c1, s1 = rot[i, 0], rot[i, 1]
-        c2, s2 = rot[j, 0], rot[j, 1]
-        b1x, b1y, b2x, b2y = cptr[k, 0], cptr[k, 1], cptr[k, 2], cptr[k, 3]
-        model_energy(
-            mdata, cmodel[k], cstate, k, radius[i], radius[j], dist, dx / dist, dy / dist,
-            c1 * b1x - s1 * b1y, s1 * b1x + c1 * b1y, c2 * b2x - s2 * b2y, s2 * b2x + c2 * b2y,
-        )
+        gi = np.uint64(ci[k])
+        gj = np.uint64(cj[k])
+        dist, ncx, ncy, n1x, n1y, n2x, n2y = contact_geometry(pos, rot, cptr, k, gi, gj)
+        model_energy(mdata, cmodel[k], cstate, k, radius[gi], radius[gj], dist, ncx, ncy, n1x, n1y, n2x, n2y)
