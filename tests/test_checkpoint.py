@@ -22,7 +22,7 @@ CONFIG = {
     "run": {"max_time": 3000, "chunk_steps": 500},
     "observers": {"energy": {"every": 1000}, "fragments": {}, "outcome": {"stop": False}, "trajectory": {"every": 4000}},
 }
-TIMING = {"wall_seconds", "startup_seconds", "trajectory_file", "snapshots_png"}
+TIMING = {"wall_seconds", "startup_seconds", "wall_seconds_by_phase", "trajectory_file", "snapshots_png"}
 
 
 def final(out):

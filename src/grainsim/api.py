@@ -56,11 +56,25 @@ def max_steps(config, dt: float, unit: float) -> int:
     return min(steps, config.run.max_steps) if config.run.max_steps is not None else steps
 
 
+class PhaseClock:
+    """Wall seconds spent per phase of a run (the summary's ``wall_seconds_by_phase``)."""
+
+    def __init__(self):
+        self.seconds: dict[str, float] = {}
+
+    def add(self, phase: str, since: float) -> float:
+        """Book the time since ``since`` (a perf_counter value) to ``phase``; returns now."""
+        now = time.perf_counter()
+        self.seconds[phase] = self.seconds.get(phase, 0.0) + now - since
+        return now
+
+
 class Run:
     """One run of a config: the loop over chunks, observers, checkpoints and guards."""
 
     def __init__(self, config, out: Path | None):
         self.wall0 = time.perf_counter()
+        self.clock = PhaseClock()
         self.config = config
         self.out = out
         self.sim, self.dt_facts = prepare(config)
@@ -95,19 +109,24 @@ class Run:
                 ends += [d for d in (o.next_due(step) for o in self.observers) if d is not None and d > step]
                 if next_checkpoint:
                     ends.append(next_checkpoint)
+                t = time.perf_counter()
                 try:
                     sim.advance(min(ends) - step)
                 except SimulationError as exc:
                     self._save_crash(exc)
                     raise
+                t = self.clock.add("steps", t)
                 bar.update(sim.state.steps)
                 for obs in self.observers:
                     if obs.next_due(step) == sim.state.steps:
                         obs.observe(sim, self.context)
+                        t = self.clock.add(f"observer {obs.name}", t)
                 self._guard_energy()
+                t = self.clock.add("energy guard", t)
                 if next_checkpoint and sim.state.steps >= next_checkpoint:
                     self.write_checkpoint(CHECKPOINT, sim.snapshot())
                     next_checkpoint += checkpoint_steps
+                    t = self.clock.add("checkpoints", t)
                 stop = next((o for o in self.observers if o.should_stop(sim, self.context)), None)
                 if stop is not None:
                     self.stopped_by = stop.name
@@ -155,6 +174,7 @@ class Run:
             "observers": self.observers,
             "energy_scale": self.energy_scale,
             "wall_seconds": self.wall_before + time.perf_counter() - self.wall0,
+            "phase_seconds": self.clock.seconds,
         }
         with atomic_output(self.out / name) as stream:
             pickle.dump(data, stream, protocol=pickle.HIGHEST_PROTOCOL)
@@ -172,17 +192,24 @@ class Run:
         self.observers = data["observers"]
         self.energy_scale = data["energy_scale"]
         self.wall_before = data["wall_seconds"]
+        self.clock.seconds = dict(data["phase_seconds"])
 
     def finish(self) -> Result:
         sim = self.sim
+        t = time.perf_counter()
         summary = core_summary(self.config, sim, self.dt_facts, self.unit)
+        t = self.clock.add("summary", t)
         for obs in self.observers:
             summary.update(obs.finish(sim, self.context))
+            t = self.clock.add(f"observer {obs.name}", t)
         summary["stopped_by"] = self.stopped_by
         summary["startup_seconds"] = self.startup
-        summary["wall_seconds"] = self.wall_before + time.perf_counter() - self.wall0
         if self.out is not None:
             write_final_state(self.out / "final_state.npz", sim)
+            t = self.clock.add("final state file", t)
+        summary["wall_seconds_by_phase"] = {"startup": self.startup, **self.clock.seconds}
+        summary["wall_seconds"] = self.wall_before + time.perf_counter() - self.wall0
+        if self.out is not None:
             write_json(self.out / "summary.json", summary)
         return Result(summary=summary, simulation=sim, config=self.config, out=self.out)
 
