@@ -15,7 +15,8 @@ from grainsim.io import atomic_output, atomic_write_text, write_json
 from grainsim.observers import RunContext
 from grainsim.progress import RunProgress
 from grainsim.registry import registry
-from grainsim.scenes import SCENES
+from grainsim.kernel import warmup
+from grainsim.scenes import SCENES, scene_models
 from grainsim.simulation import Simulation, SimulationError
 from grainsim.timestep import choose_time_step, time_unit
 
@@ -37,6 +38,9 @@ class Result:
 
 def prepare(config) -> tuple[Simulation, dict]:
     """The simulation a config describes, and the time-step facts for the summary."""
+    models, touch, _ = scene_models(config)
+    # With empty caches, part of the kernel compiles on the other core while the grains are built.
+    warmup.start(models, touch, config.material, config.grains.radius)
     scene = SCENES[config.scene].build(config)
     radius = config.grains.radius
     scene.check_overlaps(config.run.max_overlap * radius)

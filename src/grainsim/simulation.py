@@ -83,6 +83,14 @@ class Scene:
         return [m.name for m, _ in self.models].index(name)
 
 
+def model_data(scene: Scene, ledger: Ledger) -> tuple[tuple, list]:
+    """The kernel's per-model data tuples ``(params, ledger view, elastic view, *extra)``,
+    and the extra arrays of each model."""
+    packed = [model.pack(params, scene.material, scene) for model, params in scene.models]
+    mdata = tuple((vec, books, elastic, *extra) for (vec, extra), (books, elastic) in zip(packed, ledger.views))
+    return mdata, [extra for _, extra in packed]
+
+
 class Simulation:
     """Advances a scene with velocity Verlet in jitted chunks of steps.
 
@@ -98,11 +106,7 @@ class Simulation:
         self.ledger = Ledger(self.models)
         n_slots = max(len(model.slots) for model in self.models)
         self.state = State.empty(scene.pos, scene.vel, scene.phi, scene.omega, scene.radius, scene.mass, n_slots)
-        packed = [model.pack(params, scene.material, scene) for model, params in scene.models]
-        self.extras = [extra for _, extra in packed]
-        self.mdata = tuple(
-            (vec, books, elastic, *extra) for (vec, extra), (books, elastic) in zip(packed, self.ledger.views)
-        )
+        self.mdata, self.extras = model_data(scene, self.ledger)
         pairs = np.ascontiguousarray(scene.pairs, dtype=np.int64).reshape(-1, 2)
         mids = np.ascontiguousarray(scene.pair_models, dtype=np.int64)
         self._retrying(

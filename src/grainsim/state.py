@@ -5,8 +5,12 @@ from __future__ import annotations
 import attrs
 import numpy as np
 
-CONTACT_AXIS = {"ci": 0, "cj": 0, "cmodel": 0, "cptr": 0, "cpend": 0, "cstate": 1, "cgeom": 1, "csteady": 1}
+CONTACT_AXIS = {"ci": 0, "cj": 0, "cmodel": 0, "cptr": 0, "cpend": 0, "cstate": 1}
 """The contact arrays and the axis along which each holds the contacts."""
+
+FORCE_BLOCK = 8 * 63
+"""Contacts per block of the force passes (see grainsim.kernel.template.contact_forces):
+its scratch rows fit the L1/L2 caches and sit 4032 bytes apart, not 4096."""
 
 GEOMETRY_ROWS = 9
 """Rows of ``cgeom``: dist, ncx, ncy, n1x, n1y, n2x, n2y, ri, rj."""
@@ -56,9 +60,9 @@ class State:
     cpend: np.ndarray
     """Scratch of the force loop: the contacts its steady pass left to the full law."""
     cgeom: np.ndarray
-    """Scratch of the force loop: each contact's geometry (see GEOMETRY_ROWS)."""
+    """Scratch of the force loop: a block of contacts' geometry (see GEOMETRY_ROWS)."""
     csteady: np.ndarray
-    """Scratch of the force loop: each contact's steady-force result (see STEADY_ROWS)."""
+    """Scratch of the force loop: a block of contacts' steady-force results (see STEADY_ROWS)."""
     gcont: np.ndarray
     gn: np.ndarray
     nli: np.ndarray
@@ -95,8 +99,8 @@ class State:
             cptr=np.zeros((cap, 4)),
             cstate=np.zeros((max(1, n_slots), cap)),
             cpend=np.zeros(cap, dtype=np.int64),
-            cgeom=np.zeros((GEOMETRY_ROWS, cap)),
-            csteady=np.zeros((STEADY_ROWS, cap)),
+            cgeom=np.zeros((GEOMETRY_ROWS, FORCE_BLOCK)),
+            csteady=np.zeros((STEADY_ROWS, FORCE_BLOCK)),
             gcont=np.zeros((n, grain_contacts), dtype=np.int64),
             gn=np.zeros(n, dtype=np.int64),
             nli=np.zeros(max(64, 8 * n), dtype=np.int64),

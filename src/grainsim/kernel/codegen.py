@@ -66,8 +66,8 @@ def _dispatch(models, call: str, returns: bool) -> list[str]:
     return lines
 
 
-GEOMETRY = "cgeom[G_RI, k], cgeom[G_RJ, k], " + ", ".join(
-    f"cgeom[G_{row}, k]" for row in ("DIST", "NCX", "NCY", "N1X", "N1Y", "N2X", "N2Y")
+GEOMETRY = "cgeom[G_RI, b], cgeom[G_RJ, b], " + ", ".join(
+    f"cgeom[G_{row}, b]" for row in ("DIST", "NCX", "NCY", "N1X", "N1Y", "N2X", "N2Y")
 )
 
 
@@ -80,13 +80,15 @@ def _steady_loops(models) -> list[str]:
         call = f"fn, ft, m1, m2, handled, value = steady_force_{i}(mdata[{i}], cstate, k, {GEOMETRY})"
         results = {"S_FN": "fn", "S_FT": "ft", "S_M1": "m1", "S_M2": "m2", "HANDLED": "1.0 if handled else 0.0",
                    "S_VALUE": "value"}
-        stores = [f"csteady[{row}, k] = {value}" for row, value in results.items()]
+        stores = [f"csteady[{row}, b] = {value}" for row, value in results.items()]
+        # k unsigned: a signed index gets numba's negative-index wraparound,
+        # which LLVM cannot vectorise (measured: 11 against 3.4 ns per contact).
+        head = ["for b in range(stop - start):", "    k = np.uint64(start + b)"]
         if len(models) == 1:
-            lines += ["for k in range(n):", "    " + call] + ["    " + line for line in stores]
+            lines += head + ["    " + call] + ["    " + line for line in stores]
         else:
             # Masked stores: LLVM vectorises the loop over all contacts.
-            lines += ["for k in range(n):", f"    if cmodel[k] == {i}:", "        " + call]
-            lines += ["        " + line for line in stores]
+            lines += head + [f"    if cmodel[k] == {i}:", "        " + call] + ["        " + line for line in stores]
     return lines or ["pass"]
 
 
@@ -135,14 +137,22 @@ def kernel_source(models, touch: int) -> str:
     return _replace_block(source, "on_break", on_break)
 
 
+def kernel_path(models, touch: int) -> Path:
+    """Where the kernel module for ``models`` lives (its name hashes its source)."""
+    return _path_of(kernel_source(models, touch))
+
+
+def _path_of(source: str) -> Path:
+    return cache_dir() / f"grainsim_kernel_{hashlib.sha256(source.encode()).hexdigest()[:16]}.py"
+
+
 def load_kernel(models, touch: int):
     """The compiled-on-demand kernel module for ``models``, shared per process."""
     source = kernel_source(models, touch)
-    key = hashlib.sha256(source.encode()).hexdigest()[:16]
-    if key in _LOADED:
-        return _LOADED[key]
-    name = f"grainsim_kernel_{key}"
-    path = cache_dir() / f"{name}.py"
+    path = _path_of(source)
+    name = path.stem
+    if name in _LOADED:
+        return _LOADED[name]
     if not path.exists():
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_text(source)
@@ -151,5 +161,5 @@ def load_kernel(models, touch: int):
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     spec.loader.exec_module(module)
-    _LOADED[key] = module
+    _LOADED[name] = module
     return module

@@ -64,13 +64,14 @@ def steady_slot(mid):
 
 
 @jit
-def steady_forces(mdata, cmodel, cstate, cgeom, csteady, n):
-    """Every contact's steady force into ``csteady``: one loop per model, which LLVM vectorises.
+def steady_forces(mdata, cmodel, cstate, cgeom, csteady, start, stop):
+    """The steady force of contacts start..stop-1 into ``csteady`` (column k - start):
+    one loop per model, which LLVM vectorises.
 
     A contact whose model has no steady force, or whose steady force cannot
     tell, is left with handled = 0.
     """
-    csteady[HANDLED, :n] = 0.0
+    csteady[HANDLED, : stop - start] = 0.0
     # <generated:steady_loops>
     # </generated:steady_loops>
 
@@ -244,57 +245,63 @@ def contact_forces(
 ):
     """Every contact's force and torques, summed on the grains; removes the contacts that break.
 
-    Four passes over the contacts: their geometry into ``cgeom`` (gathers
-    from the grain arrays); the laws' steady forces into ``csteady``
-    (vectorised: contiguous rows in, contiguous rows out); the sums onto the
-    grains (scatters), listing in ``cpend`` the contacts the steady pass did
-    not handle; and the full ``force`` for those (spring cuts, breaks).
+    Per block of contacts: their geometry into ``cgeom`` (gathers from the
+    grain arrays); the laws' steady forces into ``csteady`` (vectorised:
+    contiguous rows in, contiguous rows out); the sums onto the grains
+    (scatters), listing in ``cpend`` the contacts the steady pass did not
+    handle. Then the full ``force`` for those (spring cuts, breaks).
     Measured for 2046 JKR contacts: 16.5 -> ~10 ns per contact against one
     loop calling ``force``.
     """
     n = counts[N_CONTACTS]
-    for k in range(n):
-        # Unsigned grain indices: numba then emits no negative-index
-        # wraparound per access (measured: -7 % per contact).
-        gi = np.uint64(ci[k])
-        gj = np.uint64(cj[k])
-        dist, ncx, ncy, n1x, n1y, n2x, n2y = contact_geometry(pos, rot, cptr, k, gi, gj)
-        cgeom[G_DIST, k] = dist
-        cgeom[G_NCX, k] = ncx
-        cgeom[G_NCY, k] = ncy
-        cgeom[G_N1X, k] = n1x
-        cgeom[G_N1Y, k] = n1y
-        cgeom[G_N2X, k] = n2x
-        cgeom[G_N2Y, k] = n2y
-        cgeom[G_RI, k] = radius[gi]
-        cgeom[G_RJ, k] = radius[gj]
-    steady_forces(mdata, cmodel, cstate, cgeom, csteady, n)
+    block = cgeom.shape[1]
     frc[:, :] = 0.0
     trq[:] = 0.0
     pending = 0
-    for k in range(n):
-        if csteady[HANDLED, k] != 0.0:
-            slot = steady_slot(cmodel[k])
-            if slot >= 0:
-                cstate[slot, k] = csteady[S_VALUE, k]
-            add_to_grains(
-                frc, trq, np.uint64(ci[k]), np.uint64(cj[k]), csteady[S_FN, k], csteady[S_FT, k], csteady[S_M1, k],
-                csteady[S_M2, k], cgeom[G_NCX, k], cgeom[G_NCY, k],
-            )
-        else:
-            cpend[pending] = k
-            pending += 1
+    # In blocks, so that the scratch rows stay in the L1/L2 caches however many contacts there are.
+    for start in range(0, n, block):
+        stop = min(n, start + block)
+        for k in range(start, stop):
+            # Unsigned grain indices: numba then emits no negative-index
+            # wraparound per access (measured: -7 % per contact).
+            gi = np.uint64(ci[k])
+            gj = np.uint64(cj[k])
+            dist, ncx, ncy, n1x, n1y, n2x, n2y = contact_geometry(pos, rot, cptr, k, gi, gj)
+            b = k - start
+            cgeom[G_DIST, b] = dist
+            cgeom[G_NCX, b] = ncx
+            cgeom[G_NCY, b] = ncy
+            cgeom[G_N1X, b] = n1x
+            cgeom[G_N1Y, b] = n1y
+            cgeom[G_N2X, b] = n2x
+            cgeom[G_N2Y, b] = n2y
+            cgeom[G_RI, b] = radius[gi]
+            cgeom[G_RJ, b] = radius[gj]
+        steady_forces(mdata, cmodel, cstate, cgeom, csteady, start, stop)
+        for k in range(start, stop):
+            b = k - start
+            if csteady[HANDLED, b] != 0.0:
+                slot = steady_slot(cmodel[k])
+                if slot >= 0:
+                    cstate[slot, k] = csteady[S_VALUE, b]
+                add_to_grains(
+                    frc, trq, np.uint64(ci[k]), np.uint64(cj[k]), csteady[S_FN, b], csteady[S_FT, b],
+                    csteady[S_M1, b], csteady[S_M2, b], cgeom[G_NCX, b], cgeom[G_NCY, b],
+                )
+            else:
+                cpend[pending] = k
+                pending += 1
     # Descending rows: removing a contact moves the last one into its row,
     # and the last one is never still pending.
     for p in range(pending - 1, -1, -1):
         k = cpend[p]
         i = ci[k]
         j = cj[k]
-        ncx = cgeom[G_NCX, k]
-        ncy = cgeom[G_NCY, k]
+        gi = np.uint64(i)
+        gj = np.uint64(j)
+        dist, ncx, ncy, n1x, n1y, n2x, n2y = contact_geometry(pos, rot, cptr, k, gi, gj)
         fn, ft, m1, m2, dth1, dth2, broken = model_force(
-            mdata, cmodel[k], cstate, k, cgeom[G_RI, k], cgeom[G_RJ, k], cgeom[G_DIST, k], ncx, ncy,
-            cgeom[G_N1X, k], cgeom[G_N1Y, k], cgeom[G_N2X, k], cgeom[G_N2Y, k],
+            mdata, cmodel[k], cstate, k, radius[gi], radius[gj], dist, ncx, ncy, n1x, n1y, n2x, n2y
         )
         if broken:
             on_break(mdata, cmodel[k], cstate, k, i, j, radius[i], radius[j],
@@ -310,7 +317,7 @@ def contact_forces(
             continue
         if dth1 != 0.0 or dth2 != 0.0:
             turn_pointers(cptr, k, dth1, dth2)
-        add_to_grains(frc, trq, np.uint64(i), np.uint64(j), fn, ft, m1, m2, ncx, ncy)
+        add_to_grains(frc, trq, gi, gj, fn, ft, m1, m2, ncx, ncy)
     return OK
 
 
