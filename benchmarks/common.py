@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import platform
 import statistics
 import time
@@ -65,6 +66,16 @@ def median(values):
     return statistics.median(values)
 
 
+
+
+def print_scenes(doc: str, measure, steps: int = 2000) -> None:
+    """Parse the size arguments, run ``measure(sintered, grains, steps, repeats)`` per
+    ``--scenes`` entry and print the results as JSON."""
+    a = size_arguments(doc, steps=steps)
+    out = {"machine": machine()}
+    for scene in a.scenes.split(","):
+        out[scene] = measure(scene == "sintered", a.grains, a.steps, a.repeats)
+    print(json.dumps(out, indent=2))
 
 
 def size_arguments(doc: str, grains: int = 1024, steps: int = 2000, repeats: int = 5):

@@ -10,9 +10,8 @@ Timing starts at the first contact between the two aggregates.
 
 from __future__ import annotations
 
-import json
 
-from common import machine, median, size_arguments, prepare, skip_to_contact, standard_config, time_steps
+from common import median, prepare, print_scenes, skip_to_contact, standard_config, time_steps
 
 LAMMPS_US_PER_STEP = 360.0
 
@@ -35,11 +34,7 @@ def measure(sintered: bool, grains: int, steps: int, repeats: int) -> dict:
 
 
 def main():
-    a = size_arguments(__doc__)
-    result = {"machine": machine()}
-    for scene in a.scenes.split(","):
-        result[scene] = measure(scene == "sintered", a.grains, a.steps, a.repeats)
-    print(json.dumps(result, indent=2))
+    print_scenes(__doc__, measure)
 
 
 if __name__ == "__main__":

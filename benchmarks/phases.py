@@ -25,13 +25,12 @@ integration written with numpy array expressions.
 
 from __future__ import annotations
 
-import json
 import time
 
 import numba
 import numpy as np
 
-from common import machine, median, prepare, size_arguments, skip_to_contact, standard_config
+from common import median, prepare, print_scenes, skip_to_contact, standard_config
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -163,11 +162,7 @@ def measure(sintered: bool, grains: int, steps: int, repeats: int) -> dict:
 
 
 def main():
-    a = size_arguments(__doc__, steps=1000)
-    out = {"machine": machine()}
-    for scene in a.scenes.split(","):
-        out[scene] = measure(scene == "sintered", a.grains, a.steps, a.repeats)
-    print(json.dumps(out, indent=2))
+    print_scenes(__doc__, measure, steps=1000)
 
 
 if __name__ == "__main__":

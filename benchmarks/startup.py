@@ -4,7 +4,8 @@
 
 Runs the config for one step in a fresh process, the whole command timed
 (imports, config, scene, kernel compilation or cache load, one step, result
-files): an upper bound on the time to the first step. Cold: empty numba and
+files), and the time to the first step: the whole command less what the run
+did after its start (summary.json's wall_seconds - startup_seconds). Cold: empty numba and
 kernel caches (NUMBA_CACHE_DIR and GRAINSIM_CACHE_DIR in a new temporary
 folder); warm: the same caches again. Prints JSON with the medians.
 """
@@ -24,13 +25,17 @@ from pathlib import Path
 from common import machine
 
 
-def one_run(config: str, env: dict, out: Path) -> float:
+def one_run(config: str, env: dict, out: Path) -> tuple[float, float]:
+    """(whole command, to the first step) in seconds: the second leaves out what the
+    run did after its start (the step, observers, result files; from summary.json)."""
     t0 = time.perf_counter()
     subprocess.run(
         [sys.executable, "-m", "grainsim.cli", "run", config, "--quiet", "--out", str(out), "--set", "run.max_steps=1"],
         env=env, check=True, capture_output=True,
     )
-    return time.perf_counter() - t0
+    whole = time.perf_counter() - t0
+    summary = json.loads((out / "summary.json").read_text())
+    return whole, whole - (summary["wall_seconds"] - summary["startup_seconds"])
 
 
 def main():
@@ -44,12 +49,12 @@ def main():
             env = {**os.environ, "NUMBA_CACHE_DIR": f"{tmp}/numba", "GRAINSIM_CACHE_DIR": f"{tmp}/grainsim"}
             cold.append(one_run(a.config, env, Path(tmp) / "out"))
             warm.append(one_run(a.config, env, Path(tmp) / "out"))
-    print(json.dumps({
-        "machine": machine(),
-        "config": a.config,
-        "cold_s_median": statistics.median(cold), "cold_s": cold,
-        "warm_s_median": statistics.median(warm), "warm_s": warm,
-    }, indent=2))
+    out = {"machine": machine(), "config": a.config}
+    for name, runs in (("cold", cold), ("warm", warm)):
+        out[f"{name}_whole_command_s_median"] = statistics.median(whole for whole, _ in runs)
+        out[f"{name}_to_first_step_s_median"] = statistics.median(first for _, first in runs)
+        out[f"{name}_runs"] = [{"whole_command_s": whole, "to_first_step_s": first} for whole, first in runs]
+    print(json.dumps(out, indent=2))
 
 
 if __name__ == "__main__":

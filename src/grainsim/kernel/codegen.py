@@ -87,8 +87,10 @@ def _steady_loops(models) -> list[str]:
         if len(models) == 1:
             lines += head + ["    " + call] + ["    " + line for line in stores]
         else:
-            # Masked stores: LLVM vectorises the loop over all contacts.
-            lines += head + [f"    if cmodel[k] == {i}:", "        " + call] + ["        " + line for line in stores]
+            # Masked stores: LLVM vectorises the loop over all contacts; a
+            # block without contacts of the model skips its loop.
+            lines += [f"if present & {1 << i}:"] + ["    " + line for line in head + [
+                f"    if cmodel[k] == {i}:", "        " + call] + ["        " + line for line in stores]]
     return lines or ["pass"]
 
 

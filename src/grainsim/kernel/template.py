@@ -64,9 +64,9 @@ def steady_slot(mid):
 
 
 @jit
-def steady_forces(mdata, cmodel, cstate, cgeom, csteady, start, stop):
+def steady_forces(mdata, cmodel, cstate, cgeom, csteady, start, stop, present):
     """The steady force of contacts start..stop-1 into ``csteady`` (column k - start):
-    one loop per model, which LLVM vectorises.
+    one loop per model present in the block (bit m of ``present``), which LLVM vectorises.
 
     A contact whose model has no steady force, or whose steady force cannot
     tell, is left with handled = 0.
@@ -261,6 +261,7 @@ def contact_forces(
     # In blocks, so that the scratch rows stay in the L1/L2 caches however many contacts there are.
     for start in range(0, n, block):
         stop = min(n, start + block)
+        present = np.int64(0)
         for k in range(start, stop):
             # Unsigned grain indices: numba then emits no negative-index
             # wraparound per access (measured: -7 % per contact).
@@ -277,7 +278,8 @@ def contact_forces(
             cgeom[G_N2Y, b] = n2y
             cgeom[G_RI, b] = radius[gi]
             cgeom[G_RJ, b] = radius[gj]
-        steady_forces(mdata, cmodel, cstate, cgeom, csteady, start, stop)
+            present |= 1 << cmodel[k]
+        steady_forces(mdata, cmodel, cstate, cgeom, csteady, start, stop, present)
         for k in range(start, stop):
             b = k - start
             if csteady[HANDLED, b] != 0.0:
@@ -417,6 +419,13 @@ def impulse(i, dt, frcf, trq, inv_mass, inv_inertia):
 
 
 @jit(fastmath=False)
+def kicked(i, dt, velf, frcf, omega, trq, inv_mass, inv_inertia):
+    """Grain i's velocities after a half kick, and the kick: (vx, vy, w, ax, ay, aw)."""
+    ax, ay, aw = impulse(i, dt, frcf, trq, inv_mass, inv_inertia)
+    return velf[2 * i] + ax, velf[2 * i + 1] + ay, omega[i] + aw, ax, ay, aw
+
+
+@jit(fastmath=False)
 def non_finite(vx, vy, w):
     """1 if one of the velocities is nan or inf, else 0 (a sum of these counts them)."""
     return (vx + vy + w) * 0.0 != 0.0
@@ -480,10 +489,8 @@ def kick_drift(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv
     far = 0
     fast = 0
     for i in range(omega.shape[0]):
-        ax, ay, aw = impulse(i, dt, frcf, trq, inv_mass, inv_inertia)
-        moved, turned = drift(
-            i, dt, stale, velf[2 * i] + ax, velf[2 * i + 1] + ay, omega[i] + aw, posf, velf, phi, rotf, omega, reff
-        )
+        vx, vy, w, _, _, _ = kicked(i, dt, velf, frcf, omega, trq, inv_mass, inv_inertia)
+        moved, turned = drift(i, dt, stale, vx, vy, w, posf, velf, phi, rotf, omega, reff)
         far += moved
         fast += turned
     if fast:
@@ -496,10 +503,7 @@ def kick(dt, velf, frcf, omega, trq, inv_mass, inv_inertia):
     """Second half kick of every grain; returns how many have a velocity that is not finite."""
     bad = 0
     for i in range(omega.shape[0]):
-        ax, ay, aw = impulse(i, dt, frcf, trq, inv_mass, inv_inertia)
-        vx = velf[2 * i] + ax
-        vy = velf[2 * i + 1] + ay
-        w = omega[i] + aw
+        vx, vy, w, _, _, _ = kicked(i, dt, velf, frcf, omega, trq, inv_mass, inv_inertia)
         velf[2 * i] = vx
         velf[2 * i + 1] = vy
         omega[i] = w
@@ -514,10 +518,7 @@ def kick_kick_drift(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass
     far = 0
     fast = 0
     for i in range(omega.shape[0]):
-        ax, ay, aw = impulse(i, dt, frcf, trq, inv_mass, inv_inertia)
-        vx = velf[2 * i] + ax
-        vy = velf[2 * i + 1] + ay
-        w = omega[i] + aw
+        vx, vy, w, ax, ay, aw = kicked(i, dt, velf, frcf, omega, trq, inv_mass, inv_inertia)
         bad += non_finite(vx, vy, w)
         moved, turned = drift(i, dt, stale, vx + ax, vy + ay, w + aw, posf, velf, phi, rotf, omega, reff)
         far += moved

@@ -58,7 +58,7 @@ def compile_after_contacts(models, touch: int, material, radius: float) -> None:
     s = State.empty(scene.pos, scene.vel, scene.phi, scene.omega, scene.radius, scene.mass,
                     max(len(m.slots) for m, _ in models))
     k, g = np.int64(0), np.uint64(0)
-    kernel.steady_forces(mdata, s.cmodel, s.cstate, s.cgeom, s.csteady, k, k)
+    kernel.steady_forces(mdata, s.cmodel, s.cstate, s.cgeom, s.csteady, k, k, k)
     kernel.contact_geometry(s.pos, s.rot, s.cptr, k, g, g)
     kernel.add_to_grains(s.frc, s.trq, g, g, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
     kernel.turn_pointers(s.cptr, k, 0.0, 0.0)
