@@ -48,7 +48,8 @@ def main():
     p.add_argument("--sizes", default="256,1024,4096,16384", help="grains per aggregate")
     p.add_argument("--steps", type=int, default=500)
     p.add_argument("--repeats", type=int, default=3)
-    p.add_argument("--out", default="docs/figures")
+    p.add_argument("--out", default=str(Path(__file__).resolve().parent.parent / "docs" / "figures"),
+                   help="folder of scaling.png (default: the project's docs/figures)")
     a = p.parse_args()
     sizes = [int(s) for s in a.sizes.split(",")]
     rows = {scene: [measure(scene == "sintered beta=0.7", n, a.steps, a.repeats) for n in sizes]
