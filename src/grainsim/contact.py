@@ -56,7 +56,7 @@ Optional, and worth it for speed: the common case of ``force`` alone::
         only where LLVM can turn the branch into a select, loop and call
         nothing: the kernel evaluates it for every contact in a loop that
         LLVM vectorises (4 or 8 contacts per instruction). Without it every
-        contact takes ``force``, which is correct and about 1.7x slower.
+        contact takes ``force``, which is correct and about 1.3x slower.
 
 Optional, for models whose contacts leave a mark when they break::
 

@@ -9,8 +9,9 @@ on disk, so a scene's kernel is compiled once per combination of models.
 
 Arrays (see :class:`grainsim.state.State`): grains ``pos, vel, frc (N, 2)``,
 ``phi, omega, trq, radius, mass, inertia (N,)``; contacts ``ci, cj, cmodel
-(C,)``, ``cptr (C, 4)`` body-frame pointers (n1x, n1y, n2x, n2y), ``cstate (C, S)``;
-per-grain contact lists ``gcont (N, MAXC)``, ``gn (N,)``; neighbour list ``nli,
+(C,)``, ``cptr (C, 4)`` body-frame pointers (n1x, n1y, n2x, n2y), ``cstate (S, C)``
+slot-major; scratch of the force passes ``cpend (C,)``, ``cgeom (9, B)``,
+``csteady (6, B)`` (B contacts per block); per-grain contact lists ``gcont (N, MAXC)``, ``gn (N,)``; neighbour list ``nli,
 nlj (L,)`` and ``posref (N, 2)``; ``counts`` = [contacts, pairs, steps];
 ``mdata`` one data tuple per model, ``(params, ledger, elastic, *extra)``.
 """
@@ -250,7 +251,7 @@ def contact_forces(
     contiguous rows in, contiguous rows out); the sums onto the grains
     (scatters), listing in ``cpend`` the contacts the steady pass did not
     handle. Then the full ``force`` for those (spring cuts, breaks).
-    Measured for 2046 JKR contacts: 16.5 -> ~10 ns per contact against one
+    Measured for 2046 JKR contacts: 12.9 ns per contact, against 16.5 for one
     loop calling ``force``.
     """
     n = counts[N_CONTACTS]
@@ -379,7 +380,7 @@ def run_chunk(
         return OK, 0
     stale = 0.25 * skin * skin
     # Flat views of the (N, 2) arrays: with a constant stride LLVM vectorises
-    # the grain passes (measured: 12 -> 7 us per pass for 2048 grains).
+    # the grain passes (measured: 12.7 -> 10 us per pass for 2048 grains).
     posf = pos.reshape(pos.size)
     velf = vel.reshape(vel.size)
     frcf = frc.reshape(frc.size)
