@@ -52,8 +52,7 @@ def empty_region(x):
         x[i] += 1.0
 
 
-@numba.njit(parallel=True, cache=True, error_model="numpy")
-def grain_pass_parallel(dt, pos, vel, frc, inv_mass):
+def grain_pass(dt, pos, vel, frc, inv_mass):
     for i in numba.prange(pos.shape[0]):
         a = 0.5 * dt * inv_mass[i]
         vel[i, 0] += a * frc[i, 0]
@@ -62,14 +61,9 @@ def grain_pass_parallel(dt, pos, vel, frc, inv_mass):
         pos[i, 1] += dt * vel[i, 1]
 
 
-@numba.njit(cache=True, error_model="numpy")
-def grain_pass_serial(dt, pos, vel, frc, inv_mass):
-    for i in range(pos.shape[0]):
-        a = 0.5 * dt * inv_mass[i]
-        vel[i, 0] += a * frc[i, 0]
-        vel[i, 1] += a * frc[i, 1]
-        pos[i, 0] += dt * vel[i, 0]
-        pos[i, 1] += dt * vel[i, 1]
+# The same loop twice: prange is a plain range without parallel=True.
+grain_pass_parallel = numba.njit(parallel=True, cache=True, error_model="numpy")(grain_pass)
+grain_pass_serial = numba.njit(cache=True, error_model="numpy")(grain_pass)
 
 
 def us_per_call(call, args, calls: int = 2000, repeats: int = 7) -> float:

@@ -36,7 +36,7 @@ def test_warmed_signatures_are_the_runs(sinter):
 
 
 def test_helper_runs_once_per_kernel(tmp_path, monkeypatch):
-    """The helper process writes its marker; with the marker there it is not started again."""
+    """The helper process runs to its end, and is launched once per kernel."""
     monkeypatch.delenv("GRAINSIM_NO_WARMUP", raising=False)
     monkeypatch.setattr("os.cpu_count", lambda: 2)
     config = grainsim.load_config({"scene": "pair"})

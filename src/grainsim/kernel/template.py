@@ -477,8 +477,9 @@ def turn_fast(dt, rotf, omega):
         if a * a >= 1e-6:
             c0 = rotf[2 * i]
             s0 = rotf[2 * i + 1]
-            rotf[2 * i] = c0 * math.cos(a) - s0 * math.sin(a)
-            rotf[2 * i + 1] = s0 * math.cos(a) + c0 * math.sin(a)
+            ca, sa = math.cos(a), math.sin(a)
+            rotf[2 * i] = c0 * ca - s0 * sa
+            rotf[2 * i + 1] = s0 * ca + c0 * sa
 
 
 @jit(fastmath=False)

@@ -28,12 +28,19 @@ from grainsim.state import State
 
 
 def start(models, touch: int, material, radius: float) -> subprocess.Popen | None:
-    """Launch the helper for this kernel unless it ran before (or cannot help)."""
-    done = kernel_path([m for m, _ in models], touch).with_suffix(".warm")
-    if done.exists() or (os.cpu_count() or 1) < 2 or os.environ.get("GRAINSIM_NO_WARMUP"):
+    """Launch the helper for this kernel unless one was launched before (or cannot help).
+
+    The marker is created before the launch, exclusively: runs that start
+    together (a sweep's workers) launch one helper between them.
+    """
+    if (os.cpu_count() or 1) < 2 or os.environ.get("GRAINSIM_NO_WARMUP"):
+        return None
+    try:
+        kernel_path([m for m, _ in models], touch).with_suffix(".warm").open("x").close()
+    except FileExistsError:
         return None
     helper = subprocess.Popen(
-        [sys.executable, "-m", "grainsim.kernel.warmup", str(done)],
+        [sys.executable, "-m", "grainsim.kernel.warmup"],
         stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )
     helper.stdin.write(pickle.dumps((models, touch, material, radius)))
@@ -75,8 +82,6 @@ def compile_after_contacts(models, touch: int, material, radius: float) -> None:
 def main() -> None:
     models, touch, material, radius = pickle.loads(sys.stdin.buffer.read())
     compile_after_contacts(models, touch, material, radius)
-    with open(sys.argv[1], "w") as marker:
-        marker.write("compiled\n")
 
 
 if __name__ == "__main__":
