@@ -1,7 +1,8 @@
 # The standard experiment of the source study (SPEC sections 1 and 6):
 # two 1024-grain 2D BCCA aggregates of 0.1 um ice grains, every contact
 # sintered to beta = a/R = 0.7, colliding head-on at Vc = 10 m/s.
-# Runs until the outcome can no longer change (observer `outcome`) or 20 000 t_c.
+# Runs 20 000 T_n (the source's length), or less once its outcome provably
+# cannot change (observer `outcome`, docs/physics.md "Stop rule").
 seed: 1
 scene: collision
 collision:
@@ -19,11 +20,11 @@ contacts:
   models:
     jkr: {xi_c: 2.0e-10}
 run:
-  max_time: 20000           # t_c
+  max_time: 20000           # T_n = 24.4 us, the source's run length
 observers:
-  energy: {every: 2000}
+  energy: {interval: 10}            # T_n between samples of energy.csv
   fragments: {}
-  outcome: {interval: 200}    # t_c between checks of the stopping rule
+  outcome: {interval: 25}     # T_n between checks of the stopping rule
   necks: {}
   contacts: {}
-  snapshots: {times: [0, 1000, 3000]}
+  snapshots: {times: [0, 2500, 5000, 10000]}   # T_n, as the source's Fig. 7 (the end, 20 000, is added)

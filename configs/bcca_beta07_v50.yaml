@@ -8,8 +8,8 @@ collision:
     - {generator: bcca, grains: 1024}
 sinter: {beta: 0.7}
 observers:
-  energy: {every: 2000}
+  energy: {interval: 10}            # T_n between samples of energy.csv
   fragments: {}
   outcome: {}
   necks: {}
-  snapshots: {times: [0, 500, 1500]}
+  snapshots: {times: [0, 625, 1250, 2500]}   # T_n, as the source's Fig. 9 (the end is added)

@@ -11,7 +11,7 @@ contacts:
   models:
     jkr: {xi_c: 30.0e-10}
 observers:
-  energy: {every: 2000}
+  energy: {interval: 10}            # T_n between samples of energy.csv
   fragments: {}
   outcome: {}
   necks: {}

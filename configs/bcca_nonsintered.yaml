@@ -12,8 +12,8 @@ contacts:
   models:
     jkr: {xi_c: 2.0e-10}
 observers:
-  energy: {every: 2000}
+  energy: {interval: 10}            # T_n between samples of energy.csv
   fragments: {}
   outcome: {}
   contacts: {}
-  snapshots: {times: [0, 1000, 3000]}
+  snapshots: {times: [0, 2500, 5000, 10000]}   # T_n, as the source's Fig. 7 (the end, 20 000, is added)

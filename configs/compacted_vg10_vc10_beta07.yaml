@@ -11,7 +11,7 @@ collision:
     - {generator: compacted, grains: 1024, growth_velocity: 10.0, seed: 1}  # one aggregate, two orientations
 sinter: {beta: 0.7}
 observers:
-  energy: {every: 2000}
+  energy: {interval: 10}            # T_n between samples of energy.csv
   fragments: {}
   outcome: {}
   necks: {}

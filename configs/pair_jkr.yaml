@@ -8,6 +8,6 @@ contacts:
   models:
     jkr: {xi_c: 2.0e-10}
 run:
-  max_time: 200        # t_c
+  max_time: 30         # T_n (1.22e-9 s for 0.1 um ice)
 observers:
-  energy: {every: 500}
+  energy: {interval: 1}

@@ -19,8 +19,8 @@ CONFIG = {
     "scene": "collision",
     "collision": {"velocity": 20.0, "aggregates": [{"generator": "bcca", "grains": 64}]},
     "sinter": {"beta": 0.5},
-    "run": {"max_time": 3000, "chunk_steps": 500},
-    "observers": {"energy": {"every": 1000}, "fragments": {}, "outcome": {"stop": False}, "trajectory": {"every": 4000}},
+    "run": {"max_time": 475, "chunk_steps": 500},
+    "observers": {"energy": {"interval": 1.5}, "fragments": {}, "outcome": {"stop": "never"}, "trajectory": {"interval": 6}},
 }
 TIMING = {"wall_seconds", "startup_seconds", "wall_seconds_by_phase", "trajectory_file", "snapshots_png"}
 
@@ -40,7 +40,7 @@ def test_resume_after_sigkill_is_bit_identical(tmp_path):
     config_file.write_text(yaml.safe_dump(CONFIG))
     proc = subprocess.Popen(
         [sys.executable, "-m", "grainsim.cli", "run", str(config_file), "--out", str(killed), "--quiet",
-         "--checkpoint-every", "200"],
+         "--checkpoint-every", "32"],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
     )
     deadline = time.monotonic() + 120

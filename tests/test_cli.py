@@ -30,14 +30,14 @@ def test_missing_file_exits_2(tmp_path):
 
 def test_run_writes_summary_and_resolved_config(tmp_path):
     config = tmp_path / "pair.yaml"
-    config.write_text("scene: pair\npair: {velocity: 0.5}\nrun: {max_time: 50}\nobservers: [energy]\n")
+    config.write_text("scene: pair\npair: {velocity: 0.5}\nrun: {max_time: 8}\nobservers: [energy]\n")
     out = tmp_path / "out"
     assert main(["run", str(config), "--out", str(out), "--quiet", "--set", "pair.velocity=0.7"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     for key in ("steps", "dt_s", "time_unit_s", "simulated_time_s", "wall_seconds", "energy_balance_error",
                 "energy_fractions", "mean_contacts_per_grain"):
         assert key in summary
-    assert summary["simulated_time_tc"] == approx(50, rel=0.01)
+    assert summary["simulated_time_tn"] == approx(8, rel=0.01) and summary["time_unit"] == "T_n"
     resolved = (out / "config.resolved.yaml").read_text()
     assert "velocity: 0.7" in resolved and "dt_factor: 0.02" in resolved
     assert (out / "energy.csv").read_text().startswith("step,")

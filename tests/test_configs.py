@@ -1,6 +1,6 @@
 """Every file in configs/ loads, and runs in a shortened form with physical checks.
 
-Shortened: aggregates of 16 grains, 400 t_c. The full runs are measured, not
+Shortened: aggregates of 16 grains, 65 T_n. The full runs are measured, not
 tested (docs/performance.md).
 """
 
@@ -20,8 +20,8 @@ def shortened(path):
     if data.get("scene", "collision") == "collision":
         for spec in data["collision"]["aggregates"]:
             spec["grains"] = 16
-    data.setdefault("run", {})["max_time"] = 400
-    data["observers"] = {**(data.get("observers") or {}), "energy": {"every": 500}}
+    data.setdefault("run", {})["max_time"] = 65
+    data["observers"] = {**(data.get("observers") or {}), "energy": {"interval": 1}}
     data["observers"].pop("snapshots", None)
     return data
 

@@ -17,7 +17,7 @@ def test_overlapping_input_is_refused_naming_the_pair():
 
 def test_rest_overlap_is_accepted():
     """A JKR pair at its rest distance (overlap delta_0 = 0.01 R) is a normal input."""
-    result = grainsim.run(grainsim.load_config({"scene": "pair", "run": {"max_time": 10}}))
+    result = grainsim.run(grainsim.load_config({"scene": "pair", "run": {"max_time": 1.6}}))
     assert result.summary["contacts"] == 1
 
 

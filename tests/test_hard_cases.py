@@ -20,7 +20,7 @@ R = 0.1e-6
 C = jkr_constants(JKRParams(), Material(), R)
 
 
-def collision(velocity, grains=64, max_time=400, **extra):
+def collision(velocity, grains=64, max_time=65, **extra):
     data = {
         "seed": 4,
         "scene": "collision",
@@ -40,15 +40,15 @@ def stable(result, bound):
 
 
 def test_100_m_per_s_head_on_sintered():
-    """Dozens of necks break in 400 t_c. Each break is an O(dt) event: measured
+    """Dozens of necks break in 65 T_n. Each break is an O(dt) event: measured
     1.9e-2 at C = 1/20, 6.6e-3 at 1/40, 3.0e-3 at 1/80; run at 1/20, bound 3e-2."""
-    result = collision(100.0, sinter={"beta": 0.7}, run={"max_time": 400, "dt_factor": 0.05})
+    result = collision(100.0, sinter={"beta": 0.7}, run={"max_time": 65, "dt_factor": 0.05})
     stable(result, 3e-2)
     assert sum(result.summary["broken_necks"].values()) > 10
 
 
 def test_100_m_per_s_head_on_nonsintered():
-    stable(collision(100.0, run={"max_time": 400, "dt_factor": 0.05}), 3e-2)
+    stable(collision(100.0, run={"max_time": 65, "dt_factor": 0.05}), 3e-2)
 
 
 def test_xi_c_30_angstrom():
@@ -61,7 +61,7 @@ def test_pair_at_pull_off(where):
     (a = 2^(-2/3) a0, delta = -0.397 delta_0): the pair holds and oscillates."""
     delta = -C["delta_c"] * (1 - 1e-9) if where.startswith("just") else -0.5 * 2 ** (-1 / 3) * C["delta_0"]
     config = grainsim.load_config({"scene": "pair", "pair": {"separation": (2 * R - delta) / R},
-                                   "run": {"max_time": 2000}, "observers": ["energy"]})
+                                   "run": {"max_time": 320}, "observers": ["energy"]})
     result = grainsim.run(config)
     assert result.summary["contacts"] == 1 and result.summary["events"]["contacts_broken"] == 0
     # No kinetic energy at the start: the error is relative to the stored energy. At the
@@ -123,7 +123,7 @@ def test_sintered_pair_at_rest_for_a_million_steps():
 def test_scene_of_16384_grains():
     """Two 8192-grain aggregates: the neighbour list, the contact table and the
     per-grain lists grow on demand; nothing is lost."""
-    result = collision(10.0, grains=8192, max_time=20, sinter={"beta": 0.5})
+    result = collision(10.0, grains=8192, max_time=3.2, sinter={"beta": 0.5})
     stable(result, 1e-3)
     assert result.summary["grains"] == 16384
     assert result.summary["contacts_by_model"]["sinter"] >= 16382

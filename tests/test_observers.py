@@ -14,13 +14,13 @@ BASE = {
     "collision": {"velocity": 40.0, "aggregates": [{"generator": "bcca", "grains": 32}]},
     "sinter": {"beta": 0.5},
     "contacts": {"models": {"rough": {}}},
-    "run": {"max_time": 600},
+    "run": {"max_time": 95},
 }
 
 
 def test_pictures_and_trajectory(tmp_path):
     config = grainsim.load_config({**BASE, "observers": {
-        "snapshots": {"times": [0, 200]}, "trajectory": {"every": 2000}, "necks": {}, "fragments": {}}})
+        "snapshots": {"times": [0, 32]}, "trajectory": {"interval": 3}, "necks": {}, "fragments": {}}})
     result = grainsim.run(config, out=tmp_path)
     image = imread(tmp_path / "snapshots.png")
     assert image.shape[0] > 100 and image.shape[1] > 3 * image.shape[0] / 2  # a row of three panels

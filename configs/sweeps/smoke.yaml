@@ -1,5 +1,5 @@
 # A smoke sweep: the standard BCCA experiment (configs/bcca_beta07.yaml) made
-# tiny (16-grain aggregates, 1000 t_c) over 2 beta x 2 Vc x 2 seeds = 8 runs.
+# tiny (16-grain aggregates, 150 T_n) over 2 beta x 2 Vc x 2 seeds = 8 runs.
 # Runs in well under two minutes on two cores (docs/sweeps.md):
 #   grainsim sweep configs/sweeps/smoke.yaml --out sweeps/smoke
 name: smoke
@@ -11,5 +11,5 @@ axes:
   seed: [1, 2]
 shorten:
   grains: 16
-  max_time: 1000
+  max_time: 150
   drop_observers: [snapshots]

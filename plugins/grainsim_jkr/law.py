@@ -69,6 +69,10 @@ E_BREAK_COEFF = U_COEFF * (
 )
 """E_break / (F_c delta_c) = U_N(x_c) - U_N(1) = 1.5426 (x_c = 6^(-2/3))."""
 
+FORM_COEFF = U_COEFF * (jkr_shape.py_func((2.0 / 3.0) ** (1.0 / 3.0)) + 0.2)
+"""(U_N(x_f) - U_N(1)) / (F_c delta_c) = 0.607: the energy above equilibrium a contact holds
+when it forms at delta = 0, where x_f^(3/2) = 2/3 (SPEC section 5's 0.61)."""
+
 
 @jit
 def normal_energy(fc, dc, y):

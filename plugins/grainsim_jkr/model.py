@@ -54,6 +54,16 @@ def jkr_constants(params: JKRParams, material, radius: float, rstar: float | Non
     }
 
 
+def energy_bounds(params: JKRParams, material, radius: float, rstar: float | None = None) -> tuple[float, float]:
+    """(E_break, energy at formation) above equilibrium for two grains of ``radius``:
+    1.5426 and 0.607 F_c delta_c. Only the normal energy counts towards a break (the
+    rolling and sliding springs hold energy on top of it), so E_break is the least a
+    breaking contact holds. ``rstar`` as in :func:`jkr_constants`."""
+    c = jkr_constants(params, material, radius, rstar)
+    scale = c["F_c"] * c["delta_c"]
+    return law.E_BREAK_COEFF * scale, law.FORM_COEFF * scale
+
+
 def pack(params: JKRParams, material, scene):
     """The jitted functions' parameter vector; JKR needs no per-grain arrays."""
     return law.params_vector(material, params.xi_c, SLIDING_STIFFNESS[params.sliding_stiffness]), ()
@@ -114,5 +124,6 @@ MODEL = ContactModel(
     periods=periods,
     rest_distance=rest_distance,
     constants=jkr_constants,
+    energy_bounds=energy_bounds,
     doc="JKR adhesion with rolling and sliding friction (Dominik & Tielens 1997; Wada et al. 2007)",
 )

@@ -95,6 +95,16 @@ def rough_constants(params: RoughParams, material, radius: float) -> dict[str, f
     return out
 
 
+def energy_bounds(params: RoughParams, material, radius: float) -> tuple[float, float]:
+    """The JKR bounds (:func:`grainsim_jkr.model.energy_bounds`) with the adhesive radius of a
+    contact rough on both sides for the break (the weakest) and on one side for the
+    formation (the strongest a rough contact can be)."""
+    base = jkr_params(params)
+    weakest, _ = jkr.energy_bounds(base, material, radius, rstar=params.f * radius / 2.0)
+    _, strongest = jkr.energy_bounds(base, material, radius, rstar=params.f * radius / (1.0 + params.f))
+    return weakest, strongest
+
+
 def periods(params: RoughParams, material, radius: float, mass: float) -> dict[str, float]:
     """Spring periods of a both-sides rough contact (longer than the JKR ones: softer springs)."""
     periods = jkr.spring_periods(rough_constants(params, material, radius), radius, mass)
@@ -135,5 +145,6 @@ MODEL = ContactModel(
     periods=periods,
     rest_distance=rest_distance,
     constants=rough_constants,
+    energy_bounds=energy_bounds,
     doc="JKR contact with adhesion through the asperity radius f R on broken-neck sites (SPEC section 4)",
 )

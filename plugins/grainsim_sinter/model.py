@@ -89,6 +89,12 @@ def sinter_constants(params: SinterParams, material, radius: float) -> dict[str,
     }
 
 
+def energy_bounds(params: SinterParams, material, radius: float) -> tuple[float, float]:
+    """(pi a^2 gamma, 0) for necks of radius a = beta ``radius``: a neck breaks once one of its
+    modes holds its surface energy; necks never form during a run."""
+    return geometry.sintering_energy(params.beta, radius, material.gamma), 0.0
+
+
 def pack(params: SinterParams, material, scene):
     """Parameter vector for the scene's reference (original) radius R0; necks need no per-grain arrays."""
     radius = float(scene.reference_radius)
@@ -154,5 +160,6 @@ MODEL = ContactModel(
     periods=periods,
     rest_distance=rest_distance,
     constants=sinter_constants,
+    energy_bounds=energy_bounds,
     doc="sintered neck: linear stretching, shear and bending springs, brittle break (source Section 3.1)",
 )

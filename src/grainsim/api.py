@@ -18,11 +18,12 @@ from grainsim.registry import registry
 from grainsim.kernel import warmup
 from grainsim.scenes import SCENES, scene_models
 from grainsim.simulation import Simulation, SimulationError
-from grainsim.timestep import choose_time_step, time_unit
+from grainsim.timestep import TIME_UNIT, choose_time_step, time_unit
 
 CHECKPOINT = "checkpoint.pkl"
 CRASH = "crash_checkpoint.pkl"
-CHECKPOINT_FORMAT = 2
+CHECKPOINT_FORMAT = 3
+"""3: times in T_n; checkpoints of format 2 and older count time in t_c and are refused."""
 
 
 @attrs.define(eq=False)
@@ -188,7 +189,10 @@ class Run:
         with open(path, "rb") as stream:
             data = pickle.load(stream)
         if data.get("format") != CHECKPOINT_FORMAT:
-            raise ValueError(f"{path}: not a grainsim checkpoint of format {CHECKPOINT_FORMAT}")
+            raise ValueError(
+                f"{path}: not a grainsim checkpoint of format {CHECKPOINT_FORMAT} (format {data.get('format')!r}; "
+                "formats before 3 count time in t_c, not T_n): run the config again"
+            )
         state = type(self.sim.state)(**data["state"])
         self.sim.restore_snapshot((state, data["ledger"], data["extras"]))
         self.sim.ledger.reference_energy = data["reference_energy"]
@@ -220,7 +224,7 @@ class Run:
 
 def run(config, out=None, progress: bool = False, checkpoint_every: float | None = None) -> Result:
     """Run ``config`` to its end; writes summary.json, final_state.npz and
-    config.resolved.yaml into ``out``. ``checkpoint_every`` (t_c) writes
+    config.resolved.yaml into ``out``. ``checkpoint_every`` (T_n) writes
     ``out/checkpoint.pkl`` that often, for :func:`resume`."""
     out = Path(out) if out is not None else None
     if checkpoint_every is not None and out is None:
@@ -279,7 +283,8 @@ def core_summary(config, sim: Simulation, dt_facts: dict, unit: float) -> dict:
         **dt_facts,
         "time_unit_s": unit,
         "simulated_time_s": sim.time,
-        "simulated_time_tc": sim.time / unit,
+        "time_unit": TIME_UNIT,
+        "simulated_time_tn": sim.time / unit,
         "contacts": sim.state.n_contacts,
         "contacts_by_model": {m.name: int(np.sum(sim.contact_models() == i)) for i, m in enumerate(sim.models)},
         "mean_contacts_per_grain": 2.0 * sim.state.n_contacts / n,

@@ -33,7 +33,7 @@ def _cmd_run(args) -> int:
         result = run(config, out=out, progress=not args.quiet, checkpoint_every=args.checkpoint_every)
     s = result.summary
     console.print(
-        f"[green]done[/]: {s['steps']} steps of {s['dt_s']:.3g} s ({s['simulated_time_tc']:.0f} t_c) "
+        f"[green]done[/]: {s['steps']} steps of {s['dt_s']:.3g} s ({s['simulated_time_tn']:.0f} T_n) "
         f"in {s['wall_seconds']:.1f} s; energy balance error {s['energy_balance_error']:.2e}"
     )
     if "outcome" in s:
@@ -85,7 +85,7 @@ def parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run an experiment config")
     r.add_argument("config", nargs="?", help="YAML config file")
-    r.add_argument("--checkpoint-every", type=float, metavar="T", help="write a checkpoint every T t_c")
+    r.add_argument("--checkpoint-every", type=float, metavar="T", help="write a checkpoint every T time units (T_n)")
     r.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its last checkpoint")
     r.add_argument("--out", help="results directory (default runs/<config name>)")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config key")

@@ -47,7 +47,8 @@ class RunConfig:
     dt: float | None = None
     """Explicit time step (s); overrides dt_factor when set."""
     max_time: float = attrs.field(default=20000.0, validator=positive)
-    """Longest run, in time units t_c (the source runs up to 20 000)."""
+    """Longest run, in time units T_n (the period of a JKR contact's normal vibration,
+    1.22e-9 s for 0.1 um ice); the source runs up to 20 000 T_n."""
     max_steps: int | None = None
     """Cap on the number of steps (overrides max_time when smaller)."""
     skin: float = attrs.field(default=0.2, validator=positive)

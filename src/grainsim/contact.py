@@ -120,6 +120,13 @@ class ContactModel:
     """``constants(params, material, radius) -> {name: value}`` for ``grainsim constants``."""
     steady_slot: str | None = None
     """The slot whose new value ``steady_force`` returns (None: it changes none)."""
+    energy_bounds: Callable[..., tuple[float, float]] | None = None
+    """``energy_bounds(params, material, radius) -> (break_energy, formation_energy)``, both in J,
+    for grains of ``radius``: the least energy above its ground state (the zero of ``energy``)
+    that a contact of this model must hold to break, and the most it holds above that
+    ground state when it forms. The outcome observer's proof that a fragment cannot come
+    apart (docs/physics.md, "Stop rule") rests on them; a model without them is never
+    proven unbreakable, so runs with its contacts go to ``run.max_time``."""
     doc: str = ""
 
     def __attrs_post_init__(self):

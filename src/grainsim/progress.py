@@ -30,7 +30,7 @@ class RunProgress:
             self._progress = Progress(
                 TextColumn(f"[bold]{self.label}"),
                 BarColumn(),
-                TextColumn("t = {task.fields[t]:.0f} / {task.fields[tmax]:.0f} t_c"),
+                TextColumn("t = {task.fields[t]:.0f} / {task.fields[tmax]:.0f} T_n"),
                 _Rate(),
                 TextColumn("ETA"),
                 TimeRemainingColumn(),

@@ -22,7 +22,7 @@ def cluster():
 
 def test_sweep_on_a_dask_cluster(tmp_path, cluster):
     sweep = smoke_like(tmp_path, axes={"sinter.beta": [0.7], "collision.velocity": [5.0, 50.0], "seed": [1, 2]},
-                       grains=16, max_time=500)
+                       grains=16, max_time=80)
     out = tmp_path / "out"
     address = cluster.scheduler_address
     assert address.startswith("tcp://127.0.0.1:")
@@ -52,7 +52,7 @@ def test_sweep_on_a_dask_cluster(tmp_path, cluster):
 
 
 def test_unreachable_scheduler_is_a_clear_error(tmp_path):
-    sweep = smoke_like(tmp_path, axes={"seed": [1]}, grains=16, max_time=100)
+    sweep = smoke_like(tmp_path, axes={"seed": [1]}, grains=16, max_time=16)
     # a port nobody listens on
     import socket
 

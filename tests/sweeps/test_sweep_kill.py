@@ -10,9 +10,9 @@ import pytest
 
 from sweep_helpers import grainsim_command, read_db, smoke_like, start_lines, wait_for
 
-# 6 runs of ~1 s each (16 grains, 5000 t_c, no outcome stop) on 2 workers
+# 6 runs of ~1 s each (16 grains, 800 T_n, no outcome stop) on 2 workers
 AXES = {"sinter.beta": [0.5, 0.7], "seed": [1, 2, 3]}
-SHORTEN = {"grains": 16, "max_time": 5000, "drop_observers": ["snapshots", "outcome"]}
+SHORTEN = {"grains": 16, "max_time": 800, "drop_observers": ["snapshots", "outcome"]}
 N = 6
 
 

@@ -22,7 +22,7 @@ def test_smoke_sweep_end_to_end(tmp_path, capsys):
     for row in rows:
         assert 0 < row["sticking_efficiency"] <= 1
         assert row["outcome"] in ("sticking", "bouncing", "fragmentation")
-        assert row["grains"] == 32 and row["simulated_time_tc"] <= 1000 + 1
+        assert row["grains"] == 32 and row["simulated_time_tn"] <= 150 + 1
         assert (out / "runs" / row["point_id"] / "summary.json").is_file()
         assert row["run_seconds"] > 0
     assert (out / "sweep.yaml").read_text() == SMOKE.read_text()

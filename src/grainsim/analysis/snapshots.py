@@ -9,7 +9,7 @@ A frame is a dict:
   (small ints or strings; every kind must be a key of the legend mapping);
 * ``broken_sites`` (optional): sequence of (grain index, world angle in
   radians) where a sintered neck broke;
-* ``time_label`` (optional): panel title, e.g. "t = 200 t_c".
+* ``time_label`` (optional): panel title, e.g. "t = 200 T_n".
 
 Drawing uses Matplotlib's object API on an Agg canvas (no pyplot state), and
 one collection per layer, so 2048 grains draw in well under a second.

@@ -362,7 +362,7 @@ def compacted(
         parameters and, per level, the merges' facts (grains lost, simulated
         time, settled or not, residual vibration, wall time).
     """
-    from grainsim.timestep import choose_time_step, time_unit
+    from grainsim.timestep import choose_time_step, wada_time
     from grainsim_jkr.model import MODEL, JKRParams
 
     params = CompactedParams(
@@ -375,7 +375,7 @@ def compacted(
     models = [(MODEL, jkr)]
     mass = material.grain_mass(radius)
     dt, _, _ = choose_time_step(models, material, radius, mass, params.dt_factor)
-    t_c = time_unit(material, radius)
+    t_c = wada_time(material, radius)
     setup = _Setup(
         radius=radius,
         material=material,

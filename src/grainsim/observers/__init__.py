@@ -1,9 +1,9 @@
 """Observers: read the state between jitted chunks and add keys to the summary.
 
-An observer runs only if the config names it (``observers: {energy: {every: 1000}}``),
-so what no observer asks for is never computed. Its trigger is ``every`` (steps;
-it runs at the first chunk boundary at or after each multiple) and the end of
-the run.
+An observer runs only if the config names it (``observers: {energy: {interval: 10}}``),
+so what no observer asks for is never computed. Its trigger is an ``interval``
+in the run's time unit T_n (turned into ``every`` steps at the start: the chunk
+ends exactly at each multiple) and the end of the run.
 """
 
 from __future__ import annotations
@@ -38,6 +38,11 @@ class Observer:
 
     def __init__(self, params, context):
         self.params = params
+
+    @staticmethod
+    def steps_of(interval: float, sim, context) -> int:
+        """The whole number of steps (at least 1) nearest to ``interval`` T_n."""
+        return max(1, round(interval * context.time_unit / sim.dt))
 
     def next_due(self, step: int) -> int | None:
         """The first step after ``step`` at which to observe (default: multiples of ``every``)."""

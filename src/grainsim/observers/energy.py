@@ -26,8 +26,8 @@ STANDARD_CHANNELS = (
 class EnergyParams:
     """Parameters of the energy observer."""
 
-    every: int = attrs.field(default=1000, validator=positive)
-    """Sampling interval of the time series (steps)."""
+    interval: float = attrs.field(default=10.0, validator=positive)
+    """Sampling interval of the time series (T_n)."""
     timeseries: bool = True
     """Write energy.csv (time, kinetic, elastic, dissipated by channel, contacts, event counts such
     as necks broken by mode, balance error)."""
@@ -46,21 +46,23 @@ def fractions(books: dict, initial_kinetic: float) -> dict[str, float]:
 
 
 class EnergyObserver(Observer):
-    """Samples the ledger every ``every`` steps; reports the partition at the end."""
+    """Samples the ledger every ``interval`` T_n; reports the partition at the end."""
 
     name = "energy"
 
     def __init__(self, params: EnergyParams, context):
         super().__init__(params, context)
-        self.every = params.every
         self.rows: list[dict] = []
+
+    def start(self, sim, context):
+        self.every = self.steps_of(self.params.interval, sim, context)
 
     def _sample(self, sim, context):
         books = sim.books()
         row = {
             "step": sim.state.steps,
             "time_s": sim.time,
-            "time_tc": sim.time / context.time_unit,
+            "time_tn": sim.time / context.time_unit,
             "kinetic_translational": books["kinetic_translational"],
             "kinetic_rotational": books["kinetic_rotational"],
             "elastic": sum(books["elastic"].values()),

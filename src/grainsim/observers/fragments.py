@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import attrs
 import numpy as np
 
@@ -14,8 +16,9 @@ from grainsim.analysis import (
     outcome_is_final,
     sticking_efficiency,
 )
+from grainsim.analysis.stoprule import bounds_of, proven_final
 from grainsim.observers import Observer
-from grainsim.validators import positive
+from grainsim.validators import one_of, positive
 
 
 def labels_of(sim) -> np.ndarray:
@@ -43,88 +46,184 @@ class FragmentObserver(Observer):
         }
 
 
+STOP_RULES = ("proof", "heuristic", "never")
+
+
 @attrs.frozen
 class OutcomeParams:
-    """When the outcome is settled, and how it is classified (docs/physics.md, 'Outcome')."""
+    """When a run may end before ``run.max_time``, and the outcome statistics
+    (docs/physics.md, "Stop rule" and "Outcome")."""
 
-    interval: float = attrs.field(default=200.0, validator=positive)
-    """Time between checks of the stopping rule, in t_c."""
+    interval: float = attrs.field(default=25.0, validator=positive)
+    """Time between checks (T_n): of the stop rules, and of the connection statistics."""
+    stop: str = attrs.field(default="proof", validator=one_of(*STOP_RULES))
+    """'proof': end the run once its fragments provably stay as they are until max_time
+    (:mod:`grainsim.analysis.stoprule`; a large fragment is never proven, so sticking
+    collisions run to max_time); 'heuristic': end it once the motion looks settled
+    (the rule below; faster, sometimes wrong, docs/validation.md); 'never': run to max_time.
+    Whatever the choice, the summary says when each rule would have ended the run."""
     settle_tolerance: float = attrs.field(default=1e-3, validator=positive)
-    """Largest growth of the dissipated energy between two checks, as a fraction of
-    the initial kinetic energy, for the motion to count as settled."""
+    """Heuristic rule: largest growth of the dissipated energy between two checks, as a
+    fraction of the initial kinetic energy, for the motion to count as settled."""
     checks: int = attrs.field(default=3, validator=positive)
-    """Consecutive checks that must find the outcome final and the energy settled."""
+    """Heuristic rule: consecutive checks that must find the outcome final and the energy settled."""
     approach_tolerance: float = attrs.field(default=0.1, validator=positive)
-    """The collision of the two input aggregates counts as over once their centres of
-    mass move relative to each other at less than this fraction of the initial
-    approach speed (stuck), or recede (bounced, broke up)."""
-    stop: bool = True
-    """End the run once the outcome can no longer change."""
+    """Heuristic rule: the collision counts as over once the two input aggregates' centres of
+    mass move relative to each other at less than this fraction of the initial approach
+    speed (stuck), or recede (bounced, broke up)."""
 
 
-def approach_speed(sim) -> float:
-    """Speed at which the centres of mass of the two input aggregates close in (m/s);
-    0 for a scene made of one group."""
+def group_centres(sim) -> tuple[np.ndarray, np.ndarray] | None:
+    """Centres of mass and velocities (2, 2) of the two input aggregates; None for a scene of one group."""
     s, groups = sim.state, sim.scene.groups
     if groups.max() < 1:
-        return 0.0
+        return None
     centres, velocities = [], []
     for g in (0, 1):
         m = s.mass[groups == g]
         centres.append((m[:, None] * s.pos[groups == g]).sum(axis=0) / m.sum())
         velocities.append((m[:, None] * s.vel[groups == g]).sum(axis=0) / m.sum())
-    axis = centres[1] - centres[0]
-    return float(-(velocities[1] - velocities[0]) @ axis / np.linalg.norm(axis))
+    return np.array(centres), np.array(velocities)
+
+
+def approach_speed(sim) -> float:
+    """Speed at which the centres of mass of the two input aggregates close in (m/s);
+    0 for a scene made of one group."""
+    both = group_centres(sim)
+    if both is None:
+        return 0.0
+    (c0, c1), (v0, v1) = both
+    axis = c1 - c0
+    return float(-(v1 - v0) @ axis / np.linalg.norm(axis))
+
+
+def connected(sim, labels) -> bool:
+    """Whether the two input aggregates are joined by contacts (one fragment, for a scene of one group)."""
+    groups = sim.scene.groups
+    if groups.max() < 1:
+        return bool(labels.max() == 0)
+    return bool(np.intersect1d(labels[groups == 0], labels[groups == 1]).size)
 
 
 class OutcomeObserver(Observer):
-    """Outcome class (sticking, bouncing, fragmentation) and the stopping rule.
+    """Outcome class (sticking, bouncing, fragmentation), the stop rules, and statistics of
+    the run's last quarter that do not hinge on one instant.
 
-    The run stops when, at ``checks`` consecutive checks, (1) the centres of
-    mass of the two input aggregates no longer close in faster than
-    ``approach_tolerance`` of the initial speed, and if all grains form one
-    fragment they also do not recede faster than that (stuck, not still
-    rebounding inside one fragment), (2) no two fragments can meet again
-    (:func:`grainsim.analysis.outcome_is_final`) and (3) the dissipated energy
-    grew by less than ``settle_tolerance`` of the initial kinetic energy since
-    the previous check.
+    Every ``interval`` it records whether the two input aggregates are connected and the
+    distance of their centres of mass, and evaluates both stop rules:
+
+    * proof (:func:`grainsim.analysis.stoprule.proven_final`): the fragments provably stay
+      as they are until max_time, so the outcome at max_time is the outcome now;
+    * heuristic (the rule of earlier versions): at ``checks`` consecutive checks (1) the
+      centres of mass of the input aggregates no longer close in faster than
+      ``approach_tolerance`` of the initial speed, and, if all grains form one fragment,
+      do not recede faster than that either, (2) no two fragments can meet again if they
+      keep their shape (:func:`grainsim.analysis.outcome_is_final`) and (3) the dissipated
+      energy grew by less than ``settle_tolerance`` of the initial kinetic energy.
+
+    ``stop`` chooses which one ends the run; the summary reports when each would have, and
+    the heuristic's outcome at that moment, so one run to max_time measures both.
     """
 
     name = "outcome"
 
     def __init__(self, params: OutcomeParams, context):
         super().__init__(params, context)
-        self.every = None
         self.streak = 0
-        self.final = False
         self.last_dissipated = None
         self.initial_approach = None
+        self.end_time = None
+        self.bounds = None
+        self.proven_at = None
+        self.heuristic = None
+        self.times: list[float] = []
+        self.joined: list[bool] = []
+        self.distances: list[float] = []
 
     def start(self, sim, context):
         self.initial_approach = approach_speed(sim)
-        self.every = max(1, round(self.params.interval * context.time_unit / sim.dt))
+        self.every = self.steps_of(self.params.interval, sim, context)
+        run = context.config.run
+        steps = math.ceil(run.max_time * context.time_unit / sim.dt)
+        if run.max_steps is not None:
+            steps = min(steps, run.max_steps)
+        self.end_time = steps * sim.dt
+        scene = sim.scene
+        self.bounds = bounds_of(scene.models, scene.material, scene.radius, scene.reference_radius, scene.touch)
 
     def observe(self, sim, context):
         s = sim.state
         labels = labels_of(sim)
+        t = sim.time / context.time_unit
+        self.times.append(t)
+        self.joined.append(connected(sim, labels))
+        both = group_centres(sim)
+        self.distances.append(float(np.linalg.norm(both[0][1] - both[0][0])) if both is not None else math.nan)
+
+        books = sim.books()
+        if self.proven_at is None:
+            stored = sum(books["elastic"].values())
+            error = books["total"] - sim.ledger.reference_energy
+            horizon = max(self.end_time - sim.time, 0.0)
+            grains = {"pos": s.pos, "vel": s.vel, "omega": s.omega, "mass": s.mass, "inertia": s.inertia,
+                      "radius": s.radius}
+            if proven_final(grains, s.pairs(), sim.contact_models(), self.bounds, stored, error, horizon, labels):
+                self.proven_at = t
+        if self.heuristic is None and self._heuristic_final(sim, labels, books):
+            self.heuristic = {
+                "time_tn": t,
+                "outcome": classify_outcome(labels, s.pos, s.vel, s.mass),
+                "sticking_efficiency": float(sticking_efficiency(labels, s.mass)),
+            }
+
+    def _heuristic_final(self, sim, labels, books) -> bool:
+        s = sim.state
         speed = approach_speed(sim)
         limit = self.params.approach_tolerance * max(self.initial_approach, 0.0)
         moving = speed > limit or (labels.max() == 0 and -speed > limit)
-        self.final = not moving and bool(outcome_is_final(labels, s.pos, s.vel, s.mass, s.radius))
-        dissipated = sum(sim.ledger.channels().values())
+        final = not moving and bool(outcome_is_final(labels, s.pos, s.vel, s.mass, s.radius))
+        dissipated = sum(books["dissipated"].values())
         settled = self.last_dissipated is not None and abs(dissipated - self.last_dissipated) < (
             self.params.settle_tolerance * sim.ledger.initial_kinetic
         )
         self.last_dissipated = dissipated
-        self.streak = self.streak + 1 if (self.final and settled) else 0
+        self.streak = self.streak + 1 if (final and settled) else 0
+        return self.streak >= self.params.checks
 
     def should_stop(self, sim, context) -> bool:
-        return self.params.stop and self.streak >= self.params.checks
+        if self.params.stop == "proof":
+            return self.proven_at is not None
+        return self.params.stop == "heuristic" and self.heuristic is not None
 
     def finish(self, sim, context) -> dict:
         s = sim.state
         labels = labels_of(sim)
-        return {
+        t_end = sim.time / context.time_unit
+        stopped_early = sim.time < self.end_time * (1.0 - 1e-12)
+        out = {
             "outcome": classify_outcome(labels, s.pos, s.vel, s.mass),
-            "outcome_final": bool(outcome_is_final(labels, s.pos, s.vel, s.mass, s.radius)),
+            "outcome_final": bool(not stopped_early or self.proven_at is not None),
+            "stop_rule": self.params.stop,
+            "proof_final_time_tn": self.proven_at,
+            "heuristic_stop_time_tn": None if self.heuristic is None else self.heuristic["time_tn"],
+            "heuristic_outcome": None if self.heuristic is None else self.heuristic["outcome"],
+            "heuristic_sticking_efficiency": None if self.heuristic is None else self.heuristic["sticking_efficiency"],
         }
+        out.update(last_quarter(self.times, self.joined, self.distances, t_end, context.time_unit))
+        return out
+
+
+def last_quarter(times, joined, distances, t_end: float, unit: float) -> dict:
+    """Statistics of the checks in the last quarter of the run (t >= 3/4 t_end):
+    the fraction of them in which the two input aggregates were connected, and the
+    least-squares slope of the distance of their centres of mass (m/s; > 0 receding)."""
+    times = np.asarray(times, dtype=float)
+    late = times >= 0.75 * t_end
+    out = {"connected_fraction_last_quarter": None, "separation_speed_last_quarter_m_s": None}
+    if not late.any():
+        return out
+    out["connected_fraction_last_quarter"] = float(np.mean(np.asarray(joined)[late]))
+    d = np.asarray(distances, dtype=float)[late]
+    if late.sum() >= 2 and np.all(np.isfinite(d)):
+        out["separation_speed_last_quarter_m_s"] = float(np.polyfit(times[late] * unit, d, 1)[0])
+    return out

@@ -32,7 +32,7 @@ def frame_of(sim, context) -> dict:
         "pairs": sim.state.pairs(),
         "pair_kinds": kinds[sim.contact_models()],
         "broken_sites": broken_sites(sim),
-        "time_label": f"t = {sim.time / context.time_unit:.0f} $t_c$",
+        "time_label": f"t = {sim.time / context.time_unit:.0f} $T_n$",
     }
 
 
@@ -41,7 +41,7 @@ class SnapshotParams:
     """When to draw the state."""
 
     times: list[float] = attrs.field(factory=lambda: [0.0, 500.0, 2000.0])
-    """Times (t_c) of the panels; the final state is always added as the last panel."""
+    """Times (T_n) of the panels; the final state is always added as the last panel."""
     file: str = "snapshots.png"
 
 
@@ -82,13 +82,13 @@ class SnapshotObserver(Observer):
 class TrajectoryParams:
     """Trajectory output in extended XYZ (OVITO, ASE read it)."""
 
-    every: int = attrs.field(default=5000, validator=positive)
-    """Steps between frames."""
+    interval: float = attrs.field(default=50.0, validator=positive)
+    """Time between frames (T_n)."""
     file: str = "trajectory.extxyz"
 
 
 class TrajectoryObserver(Observer):
-    """Appends a frame every ``every`` steps; positions in units of R.
+    """Appends a frame every ``interval`` T_n; positions in units of R.
 
     Frames go to ``FILE.part`` as they are made, so a crash keeps them; the
     finished file is renamed into place at the end.
@@ -98,7 +98,6 @@ class TrajectoryObserver(Observer):
 
     def __init__(self, params: TrajectoryParams, context):
         super().__init__(params, context)
-        self.every = params.every
         self.path = context.out / params.file if context.out is not None else None
         self.handle = None
         self.written = 0
@@ -118,6 +117,9 @@ class TrajectoryObserver(Observer):
             self.handle.truncate(self.written)
             self.handle.seek(self.written)
 
+    def start(self, sim, context):
+        self.every = self.steps_of(self.params.interval, sim, context)
+
     def observe(self, sim, context):
         if self.path is None:
             return
@@ -130,7 +132,7 @@ class TrajectoryObserver(Observer):
         lines = [
             str(s.n_grains),
             'Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:phi:R:1:fragment:I:1:contacts:I:1 '
-            f'Time={sim.time / context.time_unit:.6g} time_unit="t_c" length_unit="R={unit:g} m" pbc="F F F"',
+            f'Time={sim.time / context.time_unit:.6g} time_unit="T_n" length_unit="R={unit:g} m" pbc="F F F"',
         ]
         for i in range(s.n_grains):
             lines.append(

@@ -17,7 +17,7 @@ A sweep file (YAML, safe loader)::
       run.max_time: 20000
     shorten:                            # optional, for smoke sweeps; applied last
       grains: 16                        # grains of every aggregate spec
-      max_time: 500                     # run.max_time, t_c
+      max_time: 500                     # run.max_time, T_n
       drop_observers: [snapshots]       # observers to leave out
 
 Dotted keys walk mappings by name and lists by index
@@ -61,7 +61,7 @@ class Shorten:
     grains: int | None = attrs.field(default=None)
     """Grains of every aggregate spec of the collision scene (BCCA needs a power of two)."""
     max_time: float | None = attrs.field(default=None)
-    """run.max_time of every point, in t_c."""
+    """run.max_time of every point, in T_n."""
     drop_observers: list[str] = attrs.field(factory=list)
     """Observers left out of every point (e.g. snapshots, trajectory)."""
 

@@ -7,7 +7,7 @@ committed before the parent looks at the next result.
 
 Tables
 ------
-``meta``      key/value: schema version, sweep name and file, axis keys.
+``meta``      key/value: schema version (2: times in T_n), sweep name and file, axis keys.
 ``runs``      one row per point: fixed columns (below), one column per axis
               key (named by the dotted key, e.g. ``"sinter.beta"``) and one
               per scalar summary field (flattened with dots, e.g.
@@ -24,7 +24,8 @@ import time
 from pathlib import Path
 from typing import Any, Iterable
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+"""2: times in T_n (``meta.time_unit``); stores of schema 1 hold times in t_c and are refused."""
 STATUSES = ("pending", "running", "done", "failed")
 ATTEMPT_STATUSES = ("running", "done", "failed", "interrupted", "adopted")
 
@@ -103,6 +104,11 @@ class Store:
         version = self.meta("schema_version")
         if version is None:
             self.set_meta(schema_version=SCHEMA_VERSION)
+        elif int(version) == 1:
+            raise ValueError(
+                f"{self.path}: results store schema 1 holds times in Wada's t_c; this grainsim reads and writes "
+                f"times in T_n (6.31 t_c) and does not mix them: run the sweep again into a new directory"
+            )
         elif int(version) != SCHEMA_VERSION:
             raise ValueError(f"{self.path}: results store schema {version}, this grainsim reads {SCHEMA_VERSION}")
 
