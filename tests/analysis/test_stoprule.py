@@ -116,7 +116,7 @@ def test_a_bouncing_pair_stops_once_proven_and_agrees_with_the_full_run():
     stopped, full = run_pair(30.0, "proof"), run_pair(30.0, "never")
     assert stopped["stopped_by"] == "outcome" and stopped["simulated_time_tn"] < 40
     assert full["stopped_by"] == "max_time" and full["simulated_time_tn"] == approx(400, rel=1e-3)
-    assert stopped["proof_final_time_tn"] == approx(full["proof_final_time_tn"])
+    assert stopped["proof_stop_time_tn"] == approx(full["proof_stop_time_tn"])
     for key in ("fragments", "sticking_efficiency", "outcome"):
         assert stopped[key] == full[key], key
     assert stopped["fragments"] == 2 and stopped["outcome_final"] and full["outcome_final"]
@@ -150,7 +150,7 @@ def test_proof_stop_agrees_with_the_run_to_max_time():
     for seed in (1, 2, 3):
         stopped, full = run(seed, "proof"), run(seed, "never")
         stopped_early += stopped["stopped_by"] == "outcome"
-        assert stopped["proof_final_time_tn"] == full["proof_final_time_tn"]
+        assert stopped["proof_stop_time_tn"] == full["proof_stop_time_tn"]
         for key in ("fragments", "fragment_grains", "sticking_efficiency", "outcome"):
             assert stopped[key] == full[key], (seed, key)
     assert stopped_early >= 1

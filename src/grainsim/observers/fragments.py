@@ -134,7 +134,7 @@ class OutcomeObserver(Observer):
         self.initial_approach = None
         self.end_time = None
         self.bounds = None
-        self.proven_at = None
+        self.proof = None
         self.heuristic = None
         self.times: list[float] = []
         self.joined: list[bool] = []
@@ -161,20 +161,16 @@ class OutcomeObserver(Observer):
         self.distances.append(float(np.linalg.norm(both[0][1] - both[0][0])) if both is not None else math.nan)
 
         books = sim.books()
-        if self.proven_at is None:
+        if self.proof is None:
             stored = sum(books["elastic"].values())
             error = books["total"] - sim.ledger.reference_energy
             horizon = max(self.end_time - sim.time, 0.0)
             grains = {"pos": s.pos, "vel": s.vel, "omega": s.omega, "mass": s.mass, "inertia": s.inertia,
                       "radius": s.radius}
             if proven_final(grains, s.pairs(), sim.contact_models(), self.bounds, stored, error, horizon, labels):
-                self.proven_at = t
+                self.proof = verdict_now(t, labels, s)
         if self.heuristic is None and self._heuristic_final(sim, labels, books):
-            self.heuristic = {
-                "time_tn": t,
-                "outcome": classify_outcome(labels, s.pos, s.vel, s.mass),
-                "sticking_efficiency": float(sticking_efficiency(labels, s.mass)),
-            }
+            self.heuristic = verdict_now(t, labels, s)
 
     def _heuristic_final(self, sim, labels, books) -> bool:
         s = sim.state
@@ -192,7 +188,7 @@ class OutcomeObserver(Observer):
 
     def should_stop(self, sim, context) -> bool:
         if self.params.stop == "proof":
-            return self.proven_at is not None
+            return self.proof is not None
         return self.params.stop == "heuristic" and self.heuristic is not None
 
     def finish(self, sim, context) -> dict:
@@ -202,15 +198,25 @@ class OutcomeObserver(Observer):
         stopped_early = sim.time < self.end_time * (1.0 - 1e-12)
         out = {
             "outcome": classify_outcome(labels, s.pos, s.vel, s.mass),
-            "outcome_final": bool(not stopped_early or self.proven_at is not None),
+            "outcome_final": bool(not stopped_early or self.proof is not None),
             "stop_rule": self.params.stop,
-            "proof_final_time_tn": self.proven_at,
-            "heuristic_stop_time_tn": None if self.heuristic is None else self.heuristic["time_tn"],
-            "heuristic_outcome": None if self.heuristic is None else self.heuristic["outcome"],
-            "heuristic_sticking_efficiency": None if self.heuristic is None else self.heuristic["sticking_efficiency"],
         }
+        for rule, verdict in (("proof", self.proof), ("heuristic", self.heuristic)):
+            verdict = verdict or dict.fromkeys(("time_tn", "outcome", "sticking_efficiency"))
+            out[f"{rule}_stop_time_tn"] = verdict["time_tn"]
+            out[f"{rule}_outcome"] = verdict["outcome"]
+            out[f"{rule}_sticking_efficiency"] = verdict["sticking_efficiency"]
         out.update(last_quarter(self.times, self.joined, self.distances, t_end, context.time_unit))
         return out
+
+
+def verdict_now(t: float, labels, state) -> dict:
+    """What a stop rule firing at time ``t`` (T_n) would report."""
+    return {
+        "time_tn": t,
+        "outcome": classify_outcome(labels, state.pos, state.vel, state.mass),
+        "sticking_efficiency": float(sticking_efficiency(labels, state.mass)),
+    }
 
 
 def last_quarter(times, joined, distances, t_end: float, unit: float) -> dict:
