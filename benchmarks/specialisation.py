@@ -26,6 +26,7 @@ from grainsim.kernel.codegen import kernel_source
 from grainsim.registry import registry
 from grainsim.scenes import SCENES
 from grainsim.simulation import Simulation
+from grainsim.state import SPHERE
 from grainsim.timestep import choose_time_step
 
 
@@ -41,7 +42,8 @@ def run(models_extra, grains, steps, repeats, sample_every=None):
     """Median wall time per step (us) and the kernel source size."""
     config, scene = scene_with(models_extra, grains)
     radius = config.grains.radius
-    dt, _, _ = choose_time_step(scene.models[:1], config.material, radius, config.material.grain_mass(radius), 0.05)
+    mass = config.material.grain_mass(radius)
+    dt, _, _ = choose_time_step(scene.models[:1], config.material, radius, mass, SPHERE * mass * radius**2, 0.05)
     sim = Simulation(scene, dt, 0.2 * radius)
     skip_to_contact(sim)
     if sample_every:

@@ -14,10 +14,11 @@ R = 0.1e-6
 MATERIAL = Material()
 
 
-def hexagon_scene(speed=0.05, spin=1e6, seed=0, xi_c=2e-10, angle=0.0, shift=(0.0, 0.0)):
+def hexagon_scene(speed=0.05, spin=1e6, seed=0, xi_c=2e-10, angle=0.0, shift=(0.0, 0.0), snap_in="motion"):
     """Seven grains on a triangular patch at the JKR rest distance (12 contacts),
     with random velocities of scale ``speed`` (m/s) and spins of scale ``spin`` (rad/s).
-    ``angle`` and ``shift`` move the whole scene rigidly (velocities rotate too)."""
+    ``angle`` and ``shift`` move the whole scene rigidly (velocities rotate too);
+    ``snap_in`` is the JKR parameter."""
     d = 2 * R - jkr_constants(JKRParams(), MATERIAL, R)["delta_0"]
     pos = [(0.0, 0.0)] + [(d * math.cos(k * math.pi / 3), d * math.sin(k * math.pi / 3)) for k in range(6)]
     pos = np.array(pos)
@@ -31,7 +32,7 @@ def hexagon_scene(speed=0.05, spin=1e6, seed=0, xi_c=2e-10, angle=0.0, shift=(0.
     mass = np.full(7, MATERIAL.grain_mass(R))
     return Scene(
         material=MATERIAL,
-        models=[(JKR, JKRParams(xi_c=xi_c))],
+        models=[(JKR, JKRParams(xi_c=xi_c, snap_in=snap_in))],
         touch=0,
         pos=pos @ rot.T + np.array(shift),
         vel=vel @ rot.T,

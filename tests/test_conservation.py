@@ -61,12 +61,22 @@ def test_momentum_and_angular_momentum_conserved_through_cuts_and_breaks(hexagon
     assert abs(l1 - l0) < 1e-12 * lscale
 
 
-def test_books_close_with_dissipation(hexagon):
-    """With cuts and breaks the ledger books everything: the total stays within 1e-3
-    of the initial kinetic energy (the integrator's error at this dt)."""
-    sim = Simulation(hexagon(speed=3.0, spin=3e8, seed=3), DT, 0.2 * R)
+@pytest.mark.parametrize("snap_in", ["motion", "dissipated"])
+def test_books_close_with_dissipation(hexagon, snap_in):
+    """With cuts, breaks and new contacts the ledger books everything: the total stays
+    within 1e-3 of the initial kinetic energy (the integrator's error at this dt),
+    whether the snap-in energy of the new contacts becomes motion or is dissipated.
+    Either way ``contact_formation`` books minus the energy the formations release;
+    ``snap_in`` holds all of it when dissipated, none of it otherwise."""
+    sim = Simulation(hexagon(speed=3.0, spin=3e8, seed=3, snap_in=snap_in), DT, 0.2 * R)
     sim.advance(20000)
-    assert sim.books()["balance_error"] < 1e-3
+    books = sim.books()
+    assert books["balance_error"] < 1e-3
+    assert books["counts"]["contacts_formed"] > 0
+    released = -books["dissipated"]["contact_formation"]
+    assert released > 0
+    expected = released if snap_in == "dissipated" else 0.0
+    assert books["dissipated"]["snap_in"] == approx(expected, rel=1e-12)
 
 
 @pytest.mark.parametrize("angle,shift", [(0.7, (0.0, 0.0)), (0.0, (3e-6, -5e-6)), (2.1, (1e-5, 2e-5))])

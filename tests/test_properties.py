@@ -11,6 +11,12 @@ For two grains in a random configuration below every critical displacement:
   see relative positions);
 * below the critical displacements nothing is booked after the contact formed.
 
+Each law is tested with its default parameters and with every choice that
+compiles other functions or changes its geometry (``VARIANTS``): a JKR or
+rough contact born in equilibrium at touch (``snap_in: dissipated``, a
+normal offset of -delta_0), a neck with the grains' radii as its sliding
+levers (``shear_lever: radius``).
+
 Tolerances: central differences with step h have an error ~ h^2 U''' / 6;
 with h = 1e-7 R and 1e-8 rad that is < 1e-7 of the
 force scale, so 1e-5 relative to the force scale is a tight but safe bound.
@@ -19,11 +25,13 @@ force scale, so 1e-5 relative to the force scale is a tight but safe bound.
 import importlib
 import math
 
+import attrs
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from grainsim.contact import kernel_models
 from grainsim.material import Material
 from grainsim.registry import registry
 from grainsim.simulation import Scene
@@ -42,7 +50,21 @@ SAFE = {
     "sinter": (0.010, 4e-3),
     "linear": (0.008, 0.3),
 }
-MODELS = [name for name in registry().names("contact model") if name in SAFE]
+VARIANTS = {
+    "jkr": ("jkr", {}),
+    "jkr snap_in=dissipated": ("jkr", {"snap_in": "dissipated"}),
+    "rough": ("rough", {}),
+    "rough snap_in=dissipated": ("rough", {"snap_in": "dissipated"}),
+    "sinter": ("sinter", {}),
+    "sinter shear_lever=radius": ("sinter", {"shear_lever": "radius"}),
+    "linear": ("linear", {}),
+}
+"""Test case -> (registered model, parameters other than the defaults)."""
+
+BORN_AT_TOUCH = {"jkr snap_in=dissipated", "rough snap_in=dissipated"}
+"""Cases whose contact forms at ri + rj rather than at rest (so that its offset is not 0)."""
+
+MODELS = [case for case, (name, _) in VARIANTS.items() if name in registry().names("contact model")]
 
 # Floors of the comparisons: rounding of positions (1e-16 relative) moves forces by
 # ~k_n 1e-23 m = 1e-21 N and torques by ~1e-28 N m; 1e-9 of the JKR pull-off
@@ -58,11 +80,14 @@ def function(model, role):
 
 
 class Pair:
-    """One contact of ``model`` between grain 1 (at the origin) and grain 2."""
+    """One contact of test case ``case`` (see VARIANTS) between grain 1 (at the origin) and grain 2."""
 
-    def __init__(self, name, ratio, offset):
-        model = registry().get("contact model", name)
-        params = model.default_params()
+    def __init__(self, case, ratio, offset):
+        name, changes = VARIANTS[case]
+        registered = registry().get("contact model", name)
+        params = attrs.evolve(registered.default_params(), **changes)
+        model = kernel_models([(registered, params)], 0)[0]
+        self.model = model
         r1, r2 = R, R * ratio
         scene = Scene(material=MAT, models=[(model, params)], touch=0, pos=np.zeros((2, 2)), vel=np.zeros((2, 2)),
                       radius=np.array([r1, r2]), mass=np.ones(2), reference_radius=R)
@@ -71,7 +96,8 @@ class Pair:
         self.cs = np.zeros((len(model.slots), 1))
         self.r1, self.r2 = r1, r2
         rest = model.rest_distance(params, MAT, r1, r2)
-        function(model, "init")(self.md, self.cs, 0, r1, r2, rest, 0)
+        born = r1 + r2 if case in BORN_AT_TOUCH else rest
+        function(model, "init")(self.md, self.cs, 0, r1, r2, born, 0)
         self.booked_at_init = self.md[1].copy()
         self.dist0 = rest * (1 + offset)
         self.force = function(model, "force")
@@ -108,7 +134,7 @@ configs = st.tuples(
 
 def build(case):
     name, ratio, offset, direction, u1, u2, u3, u4 = case
-    dr, da = SAFE[name]
+    dr, da = SAFE[VARIANTS[name][0]]
     pair = Pair(name, ratio, offset * dr * R / (R * (1 + ratio)))
     x2, y2 = pair.dist0 * math.cos(direction + math.pi), pair.dist0 * math.sin(direction + math.pi)
     # Pointers: along the line of centres, turned by small angles.
@@ -176,10 +202,11 @@ def test_action_equals_reaction(case):
 
 def test_every_shipped_model_is_covered():
     """A new built-in model must get a SAFE range here (and so these tests)."""
-    assert {"jkr", "sinter", "rough", "linear"} <= set(MODELS)
+    assert {"jkr", "sinter", "rough", "linear"} <= {VARIANTS[case][0] for case in MODELS}
+    assert set(SAFE) >= {VARIANTS[case][0] for case in MODELS}
 
 
-STEADY = [name for name in MODELS if registry().get("contact model", name).has("steady_force")]
+STEADY = [name for name in MODELS if registry().get("contact model", VARIANTS[name][0]).has("steady_force")]
 
 
 @settings(max_examples=150, deadline=None)
@@ -191,7 +218,7 @@ def test_steady_force_is_force(case):
     the steady path from there: forces and torques agree to 1e-12 of their
     scale, floored at the rounding level FSCALE, TSCALE."""
     pair, config = build(case)
-    model = registry().get("contact model", case[0])
+    model = pair.model
     steady = function(model, "steady_force")
     f = pair.forces(*config)
     g = pair.geometry(*config)
@@ -215,8 +242,7 @@ def test_steady_force_declines_breaks_and_cuts(name, past):
     """Past a critical value (a break in stretch, a cut or a break when the pointers
     turn) the steady path says it cannot handle the contact, and books nothing."""
     pair = Pair(name, 1.0, 0.0)
-    model = registry().get("contact model", name)
-    steady = function(model, "steady_force")
+    steady = function(pair.model, "steady_force")
     stretch, turn = (0.5, 0.0) if past == "stretch" else (0.0, 0.5)
     dist = pair.dist0 * (1 + stretch)
     config = [0.0, 0.0, -dist, 0.0, 0.0, 0.0, turn, turn]

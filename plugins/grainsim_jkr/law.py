@@ -26,6 +26,20 @@ constant force the cut spring exerts, as SPEC writes it, rather than the
 drop 1/2 k (|xi|^2 - xi_c^2) of stored energy: velocity Verlet evaluates the
 force after the cut, so the kinetic energy loses exactly the former and the
 books close to O(dt^2); booking the latter leaves an O(dt) error.
+
+Snap-in (parameter ``snap_in``). A contact forms at delta_f >= 0 on the
+stable branch, holding U_N(delta_f) - U_N(delta_0) (0.607 F_c delta_c at
+delta_f = 0) above equilibrium; ``form`` books it, negative, to
+``contact_formation``. With ``motion`` (default) that energy stays in the
+contact and becomes motion. With ``dissipated`` the contact is born in its
+equilibrium state instead: slot OFFSET = delta_f - delta_0, the normal law
+sees delta - OFFSET for the contact's life (zero force and zero stored
+energy at formation, equilibrium and break shifted by OFFSET, pull-off force
+and E_break unchanged relative to equilibrium), and the same energy is
+booked, positive, to ``snap_in``. The ``*_dissipated`` functions are the
+laws with the offset; the kernel compiles them only for that choice (see
+:func:`grainsim_jkr.model.snap_in_functions`), so ``motion`` reads no
+offset.
 """
 
 from __future__ import annotations
@@ -38,13 +52,15 @@ from grainsim.jit import jit
 from grainsim.pointers import pointer_angles, rotate, sliding_force, wrap
 
 # Parameter vector (see model.pack).
-P_E_STAR, P_GAMMA, P_G, P_NU, P_XI_C, P_KT_FACTOR = range(6)
+P_E_STAR, P_GAMMA, P_G, P_NU, P_XI_C, P_KT_FACTOR, P_SNAP_DISSIPATED = range(7)
+N_PARAMS = 7
 
 # Per-contact state slots (see model.SLOTS).
-Y, A0, FC, D0, DC, KR, KT, UTC, RSTAR_ADH, INV_D0, RSTAR = range(11)
+Y, A0, FC, D0, DC, KR, KT, UTC, RSTAR_ADH, INV_D0, RSTAR, OFFSET = range(12)
 
 # Ledger entries (see model.LEDGER).
-L_ROLL, L_SLIDE, L_BREAK, L_FORM, L_BROKEN, L_FORMED = range(6)
+L_ROLL, L_SLIDE, L_BREAK, L_FORM, L_SNAP, L_BROKEN, L_FORMED = range(7)
+N_LEDGER = 7
 
 # Elastic modes.
 E_NORMAL, E_ROLLING, E_SLIDING = range(3)
@@ -140,13 +156,24 @@ def set_constants(cs, k, p, rstar):
 
 @jit
 def form(md, cs, k, ri, rj, dist, rstar_adh):
-    """Start contact k with adhesive radius rstar_adh; book the energy that appears."""
+    """Start contact k with adhesive radius rstar_adh; book the energy its formation releases.
+
+    ``snap_in: dissipated`` (module docstring): born in equilibrium, the
+    released energy booked to ``snap_in`` as well.
+    """
     set_constants(cs, k, md[0], rstar_adh)
     cs[RSTAR, k] = ri * rj / (ri + rj)
-    y = contact_root((ri + rj - dist) * cs[INV_D0, k], 0.0)
-    cs[Y, k] = y
+    delta = ri + rj - dist
+    y = contact_root(delta * cs[INV_D0, k], 0.0)
+    released = normal_energy(cs[FC, k], cs[DC, k], y)
     led = md[1]
-    led[L_FORM] -= normal_energy(cs[FC, k], cs[DC, k], y)
+    led[L_FORM] -= released
+    if md[0][P_SNAP_DISSIPATED] != 0.0:
+        cs[OFFSET, k] = delta - cs[D0, k]
+        cs[Y, k] = 1.0
+        led[L_SNAP] += released
+    else:
+        cs[Y, k] = y
     led[L_FORMED] += 1.0
 
 
@@ -233,7 +260,18 @@ def steady_force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     vectorises it. handled = False for a break, a spring cut or a root not
     converged: the kernel then calls :func:`force`.
     """
-    delta = ri + rj - dist
+    return steady_law(md, cs, k, ri + rj - dist, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+
+
+@jit(inline="always")
+def steady_force_dissipated(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
+    """:func:`steady_force` of a contact born in equilibrium (``snap_in: dissipated``)."""
+    return steady_law(md, cs, k, ri + rj - dist - cs[OFFSET, k], ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+
+
+@jit(inline="always")
+def steady_law(md, cs, k, delta, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
+    """:func:`steady_force` with the normal law at overlap ``delta``."""
     d = delta * cs[INV_D0, k]
     y0 = cs[Y, k]
     y1, _ = newton_step(d, y0)
@@ -253,10 +291,21 @@ def steady_force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
 @jit(inline="always")
 def force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     """Force and torques of contact k; cuts the springs past their critical values."""
+    return force_law(md, cs, k, ri + rj - dist, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+
+
+@jit(inline="always")
+def force_dissipated(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
+    """:func:`force` of a contact born in equilibrium (``snap_in: dissipated``)."""
+    return force_law(md, cs, k, ri + rj - dist - cs[OFFSET, k], ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+
+
+@jit(inline="always")
+def force_law(md, cs, k, delta, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
+    """:func:`force` with the normal law at overlap ``delta``."""
     led = md[1]
     fc = cs[FC, k]
     dc = cs[DC, k]
-    delta = ri + rj - dist
     if delta < -dc:
         # The rolling and sliding springs' stored energy goes with the contact.
         led[L_BREAK] += E_BREAK_COEFF * fc * dc + tangential_energy(cs, k, ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
@@ -294,21 +343,34 @@ def force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
 @jit
 def energy(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     """Add the stored normal, rolling and sliding energies of contact k into md[2]."""
+    energy_law(md, cs, k, ri + rj - dist, ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
+
+
+@jit
+def energy_dissipated(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
+    """:func:`energy` of a contact born in equilibrium (``snap_in: dissipated``)."""
+    energy_law(md, cs, k, ri + rj - dist - cs[OFFSET, k], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
+
+
+@jit
+def energy_law(md, cs, k, delta, ri, rj, ncx, ncy, n1x, n1y, n2x, n2y):
+    """:func:`energy` with the normal law at overlap ``delta``."""
     out = md[2]
-    y = contact_root((ri + rj - dist) * cs[INV_D0, k], cs[Y, k])
+    y = contact_root(delta * cs[INV_D0, k], cs[Y, k])
     out[E_NORMAL] += normal_energy(cs[FC, k], cs[DC, k], y)
     xi2, s = rolling_sliding(cs[RSTAR, k], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
     out[E_ROLLING] += 0.5 * cs[KR, k] * xi2
     out[E_SLIDING] += 0.5 * cs[KT, k] * s * s
 
 
-def params_vector(material, xi_c: float, kt_factor: float) -> np.ndarray:
+def params_vector(material, xi_c: float, kt_factor: float, snap_dissipated: bool) -> np.ndarray:
     """The float64 parameter vector the jitted functions read."""
-    vec = np.zeros(6)
+    vec = np.zeros(N_PARAMS)
     vec[P_E_STAR] = material.E_star
     vec[P_GAMMA] = material.gamma
     vec[P_G] = material.G
     vec[P_NU] = material.nu
     vec[P_XI_C] = xi_c
     vec[P_KT_FACTOR] = kt_factor
+    vec[P_SNAP_DISSIPATED] = 1.0 if snap_dissipated else 0.0
     return vec

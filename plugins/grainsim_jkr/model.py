@@ -6,12 +6,19 @@ import math
 
 import attrs
 
+from grainsim.configtools import added_option
 from grainsim.contact import ContactModel, LedgerEntry
 from grainsim.validators import one_of, positive
 from grainsim_jkr import law
 
 SLIDING_STIFFNESS = {"source": 1.0, "wada": 0.5}
 """k_t = factor * 8 G a0 / (2 - nu): the source's value, or Wada et al.'s k_s = 8 G* a0."""
+
+SNAP_IN = ("motion", "dissipated")
+"""Where the energy released when a contact forms goes (law module docstring, "Snap-in")."""
+
+DISSIPATED_FUNCTIONS = {role: f"grainsim_jkr.law:{role}_dissipated" for role in ("force", "steady_force", "energy")}
+"""The laws of contacts born in equilibrium, which read the normal offset."""
 
 
 @attrs.frozen
@@ -22,6 +29,10 @@ class JKRParams:
     """Critical rolling displacement (m); the source also uses 30e-10."""
     sliding_stiffness: str = attrs.field(default="source", validator=one_of(*SLIDING_STIFFNESS))
     """'source': k_t = 8 G a0 / (2 - nu) (source Eqs. 11-12); 'wada': half of it."""
+    snap_in: str = added_option("motion", validator=one_of(*SNAP_IN))
+    """Energy released when a contact forms (0.607 F_c delta_c): 'motion', it stays in the new contact
+    and becomes motion; 'dissipated', the contact is born in equilibrium and the energy is booked to
+    ``snap_in``, as the elastic waves of a real snap-in would carry it away."""
 
 
 def jkr_constants(params: JKRParams, material, radius: float, rstar: float | None = None) -> dict[str, float]:
@@ -56,27 +67,46 @@ def jkr_constants(params: JKRParams, material, radius: float, rstar: float | Non
 
 def energy_bounds(params: JKRParams, material, radius: float, rstar: float | None = None) -> tuple[float, float]:
     """(E_break, energy at formation) above equilibrium for two grains of ``radius``:
-    1.5426 and 0.607 F_c delta_c. Only the normal energy counts towards a break (the
-    rolling and sliding springs hold energy on top of it), so E_break is the least a
-    breaking contact holds. ``rstar`` as in :func:`jkr_constants`."""
+    1.5426 and 0.607 F_c delta_c (0 with ``snap_in: dissipated``: born in equilibrium).
+    Only the normal energy counts towards a break (the rolling and sliding springs hold
+    energy on top of it), so E_break is the least a breaking contact holds. ``rstar`` as
+    in :func:`jkr_constants`."""
     c = jkr_constants(params, material, radius, rstar)
     scale = c["F_c"] * c["delta_c"]
-    return law.E_BREAK_COEFF * scale, law.FORM_COEFF * scale
+    forming = 0.0 if params.snap_in == "dissipated" else law.FORM_COEFF * scale
+    return law.E_BREAK_COEFF * scale, forming
+
+
+def params_vector(params: JKRParams, material):
+    """:func:`grainsim_jkr.law.params_vector` for these parameters."""
+    return law.params_vector(
+        material, params.xi_c, SLIDING_STIFFNESS[params.sliding_stiffness], params.snap_in == "dissipated"
+    )
 
 
 def pack(params: JKRParams, material, scene):
     """The jitted functions' parameter vector; JKR needs no per-grain arrays."""
-    return law.params_vector(material, params.xi_c, SLIDING_STIFFNESS[params.sliding_stiffness]), ()
+    return params_vector(params, material), ()
 
 
-def spring_periods(constants: dict[str, float], radius: float, mass: float) -> dict[str, float]:
+def snap_in_functions(params: JKRParams) -> dict[str, str]:
+    """The laws these parameters compile in place of the default ones: the offset laws for
+    ``snap_in: dissipated``, none for ``motion`` (whose kernel is then the one without the choice)."""
+    return dict(DISSIPATED_FUNCTIONS) if params.snap_in == "dissipated" else {}
+
+
+def compiled_functions(params: JKRParams, models, touch: int) -> dict[str, str]:
+    """See :attr:`grainsim.contact.ContactModel.compiled_functions`."""
+    return snap_in_functions(params)
+
+
+def spring_periods(constants: dict[str, float], radius: float, mass: float, inertia: float) -> dict[str, float]:
     """Oscillation periods 2 pi / omega of the JKR springs between two equal grains.
 
     normal: k_n on the reduced mass m/2; sliding: k_t on a tangential slip that
     both translation (1/m each) and rotation (R^2/I each) feed; rolling: k_r R*^2
     on the relative rotation (1/I each).
     """
-    inertia = 0.4 * mass * radius**2
     rstar = radius / 2.0
     omega2 = {
         "jkr normal": constants["k_n"] * 2.0 / mass,
@@ -86,9 +116,9 @@ def spring_periods(constants: dict[str, float], radius: float, mass: float) -> d
     return {name: 2.0 * math.pi / math.sqrt(w2) for name, w2 in omega2.items()}
 
 
-def periods(params: JKRParams, material, radius: float, mass: float) -> dict[str, float]:
+def periods(params: JKRParams, material, radius: float, mass: float, inertia: float) -> dict[str, float]:
     """Spring periods of this model (see :func:`spring_periods`)."""
-    return spring_periods(jkr_constants(params, material, radius), radius, mass)
+    return spring_periods(jkr_constants(params, material, radius), radius, mass, inertia)
 
 
 def rest_distance(params: JKRParams, material, ri: float, rj: float) -> float:
@@ -98,13 +128,19 @@ def rest_distance(params: JKRParams, material, ri: float, rj: float) -> float:
     return ri + rj - a0**2 / (3.0 * rstar)
 
 
-SLOTS = ("y", "a0", "F_c", "delta_0", "delta_c", "k_r", "k_t", "u_t_c", "rstar_adh", "inv_delta_0", "rstar")
+SLOTS = (
+    "y", "a0", "F_c", "delta_0", "delta_c", "k_r", "k_t", "u_t_c", "rstar_adh", "inv_delta_0", "rstar", "offset",
+)
+"""``offset``: delta_form - delta_0 of a contact born in equilibrium (``snap_in: dissipated``), else 0."""
 
 LEDGER = (
     LedgerEntry("rolling_friction", doc="energy dissipated by cutting the rolling spring"),
     LedgerEntry("sliding_friction", doc="energy dissipated by cutting the sliding spring"),
     LedgerEntry("break_nonsintered", doc="stored energy lost when a contact breaks at -delta_c (E_break each)"),
-    LedgerEntry("contact_formation", doc="minus the elastic energy that appears when a contact forms"),
+    LedgerEntry("contact_formation", doc="minus the elastic energy that forming contacts release (0.607 F_c delta_c "
+                "each at delta = 0)"),
+    LedgerEntry("snap_in", doc="the part of it dissipated at formation (all of it with snap_in: dissipated, "
+                "none with motion)"),
     LedgerEntry("contacts_broken", kind="count"),
     LedgerEntry("contacts_formed", kind="count"),
 )
@@ -125,5 +161,6 @@ MODEL = ContactModel(
     rest_distance=rest_distance,
     constants=jkr_constants,
     energy_bounds=energy_bounds,
+    compiled_functions=compiled_functions,
     doc="JKR adhesion with rolling and sliding friction (Dominik & Tielens 1997; Wada et al. 2007)",
 )

@@ -54,9 +54,14 @@ def pack(params: LinearParams, material, scene):
     return law.params_vector(params.k, params.rest_overlap, params.break_extension), ()
 
 
-def periods(params: LinearParams, material, radius: float, mass: float) -> dict[str, float]:
-    """Period of the normal spring between two equal grains: 2 pi sqrt((m/2) / k)."""
-    return {"linear normal": 2.0 * math.pi * math.sqrt(0.5 * mass / params.k)}
+def normal_period(params: LinearParams, mass: float) -> float:
+    """Period of the normal spring between two equal grains of ``mass``: 2 pi sqrt((m/2) / k)."""
+    return 2.0 * math.pi * math.sqrt(0.5 * mass / params.k)
+
+
+def periods(params: LinearParams, material, radius: float, mass: float, inertia: float) -> dict[str, float]:
+    """The one spring's period (:func:`normal_period`); it turns no grain, so ``inertia`` does not enter."""
+    return {"linear normal": normal_period(params, mass)}
 
 
 def rest_distance(params: LinearParams, material, ri: float, rj: float) -> float:
@@ -74,7 +79,7 @@ def constants(params: LinearParams, material, radius: float) -> dict[str, float]
         "break_distance_linear": rest_distance(params, material, radius, radius) + params.break_extension,
         "E_break_linear": e_break,
         "F_break_linear": params.k * params.break_extension,
-        "period_linear": periods(params, material, radius, mass)["linear normal"],
+        "period_linear": normal_period(params, mass),
         "v_escape_linear": math.sqrt(2.0 * e_break / (0.5 * mass)),
     }
 

@@ -41,13 +41,12 @@ import numpy as np
 from grainsim.jit import jit
 
 from grainsim.pointers import wrap
+from grainsim_jkr.law import N_LEDGER as N_JKR_LEDGER
+from grainsim_jkr.law import N_PARAMS as N_JKR_PARAMS
 from grainsim_jkr.law import form
-from grainsim_jkr.law import params_vector as jkr_params_vector
 
-N_JKR_PARAMS = 6
 P_F, P_MAX_SITES = N_JKR_PARAMS, N_JKR_PARAMS + 1
 
-N_JKR_LEDGER = 6
 L_SITES, L_SITES_DROPPED = N_JKR_LEDGER, N_JKR_LEDGER + 1
 
 S_ANGLE, S_HALFWIDTH = 0, 1
@@ -114,6 +113,6 @@ def init(md, cs, k, ri, rj, dist, tag):
     form(md, cs, k, ri, rj, dist, adhesive_rstar(md[0][P_F], ri, rj, tag))
 
 
-def params_vector(material, xi_c: float, kt_factor: float, f: float, max_sites: int) -> np.ndarray:
-    """The JKR parameter vector with f and max_sites appended."""
-    return np.concatenate([jkr_params_vector(material, xi_c, kt_factor), [f, float(max_sites)]])
+def params_vector(jkr_vector: np.ndarray, f: float, max_sites: int) -> np.ndarray:
+    """The JKR parameter vector (:func:`grainsim_jkr.law.params_vector`) with f and max_sites appended."""
+    return np.concatenate([jkr_vector, [f, float(max_sites)]])

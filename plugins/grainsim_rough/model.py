@@ -15,6 +15,7 @@ import math
 import attrs
 import numpy as np
 
+from grainsim.configtools import added_option
 from grainsim.contact import ContactModel, LedgerEntry
 from grainsim.validators import fraction, one_of, positive
 from grainsim_jkr import model as jkr
@@ -47,18 +48,18 @@ class RoughParams:
     """Critical rolling displacement (m); None: that of the scene's JKR touch model."""
     sliding_stiffness: str | None = attrs.field(default=None, validator=_optional(one_of(*jkr.SLIDING_STIFFNESS)))
     """'source' or 'wada' as for JKR; None: that of the scene's JKR touch model."""
+    snap_in: str | None = added_option(None, validator=_optional(one_of(*jkr.SNAP_IN)))
+    """'motion' or 'dissipated' as for JKR; None: that of the scene's JKR touch model."""
 
 
-def jkr_params(params: RoughParams, scene=None) -> jkr.JKRParams:
-    """The JKR parameters a rough contact runs with: its own where set, else the scene's touch model's."""
-    base = jkr.JKRParams()
-    if scene is not None:
-        touch = scene.models[scene.touch][1]
-        if isinstance(touch, jkr.JKRParams):
-            base = touch
+def jkr_params(params: RoughParams, touch_params=None) -> jkr.JKRParams:
+    """The JKR parameters a rough contact runs with: its own where set, else those of the scene's
+    touch model (``touch_params``, when they are JKR parameters), else JKR's defaults."""
+    base = touch_params if isinstance(touch_params, jkr.JKRParams) else jkr.JKRParams()
     return jkr.JKRParams(
         xi_c=base.xi_c if params.xi_c is None else params.xi_c,
         sliding_stiffness=base.sliding_stiffness if params.sliding_stiffness is None else params.sliding_stiffness,
+        snap_in=base.snap_in if params.snap_in is None else params.snap_in,
     )
 
 
@@ -80,9 +81,8 @@ def _check_capacity(params: RoughParams, scene) -> None:
 def pack(params: RoughParams, material, scene):
     """JKR parameter vector + (f, max_sites), and the empty site arrays (N, max_sites, 2), (N,)."""
     _check_capacity(params, scene)
-    base = jkr_params(params, scene)
-    kt_factor = jkr.SLIDING_STIFFNESS[base.sliding_stiffness]
-    vec = law.params_vector(material, base.xi_c, kt_factor, params.f, params.max_sites)
+    base = jkr_params(params, scene.models[scene.touch][1])
+    vec = law.params_vector(jkr.params_vector(base, material), params.f, params.max_sites)
     n = len(scene.radius)
     return vec, (np.zeros((n, params.max_sites, 2)), np.zeros(n, dtype=np.int64))
 
@@ -98,16 +98,23 @@ def rough_constants(params: RoughParams, material, radius: float) -> dict[str, f
 def energy_bounds(params: RoughParams, material, radius: float) -> tuple[float, float]:
     """The JKR bounds (:func:`grainsim_jkr.model.energy_bounds`) with the adhesive radius of a
     contact rough on both sides for the break (the weakest) and on one side for the
-    formation (the strongest a rough contact can be)."""
+    formation (the strongest a rough contact can be). Without the scene, a ``snap_in`` inherited
+    from the touch model counts as ``motion``: its formation bound is the larger, so the bounds
+    stay safe."""
     base = jkr_params(params)
     weakest, _ = jkr.energy_bounds(base, material, radius, rstar=params.f * radius / 2.0)
     _, strongest = jkr.energy_bounds(base, material, radius, rstar=params.f * radius / (1.0 + params.f))
     return weakest, strongest
 
 
-def periods(params: RoughParams, material, radius: float, mass: float) -> dict[str, float]:
+def compiled_functions(params: RoughParams, models, touch: int) -> dict[str, str]:
+    """The JKR laws of the snap-in choice the rough contact runs with (:func:`jkr_params`)."""
+    return jkr.snap_in_functions(jkr_params(params, models[touch][1]))
+
+
+def periods(params: RoughParams, material, radius: float, mass: float, inertia: float) -> dict[str, float]:
     """Spring periods of a both-sides rough contact (longer than the JKR ones: softer springs)."""
-    periods = jkr.spring_periods(rough_constants(params, material, radius), radius, mass)
+    periods = jkr.spring_periods(rough_constants(params, material, radius), radius, mass, inertia)
     return {name.replace("jkr", "rough"): value for name, value in periods.items()}
 
 
@@ -146,5 +153,6 @@ MODEL = ContactModel(
     rest_distance=rest_distance,
     constants=rough_constants,
     energy_bounds=energy_bounds,
+    compiled_functions=compiled_functions,
     doc="JKR contact with adhesion through the asperity radius f R on broken-neck sites (SPEC section 4)",
 )

@@ -30,7 +30,8 @@ beta rather than extrapolate.
 
 Law ``"source"`` is the geometric curve times the constant that makes it pass
 through the source's 0.09 R at beta = 0.7 (its value comes from a
-surface-evolution computation, Sirono 2011, not from this balance).
+surface-evolution computation, Sirono 2011, not from this balance). Law
+``"none"`` keeps R (no shrinkage), for sensitivity studies.
 """
 
 import math
@@ -40,7 +41,11 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-SHRINKAGE_LAWS = ("geometric", "source")
+SHRINKAGE_LAWS = ("geometric", "source", "none")
+"""The balance, the balance rescaled to the source's value, or no shrinkage at all."""
+
+BALANCE_LAWS = ("geometric", "source")
+"""The laws that solve the volume balance (defined for beta < sqrt(2/3))."""
 
 # Largest beta for which the geometric volume balance has a solution (module docstring).
 SHRINKAGE_BETA_MAX = math.sqrt(2.0 / 3.0)
@@ -204,10 +209,14 @@ def shrinkage(beta, law="source"):
     docstring); defined for beta < sqrt(2/3). 0.063 at beta = 0.7.
     law "source": the geometric curve scaled to pass through 0.09 at beta = 0.7
     (the source's value, SPEC section 3.3).
+    law "none": 0, grains keep R (a sensitivity choice: broken necks re-contact
+    at 2R and new contacts use R, docs/physics.md).
     """
     if law not in SHRINKAGE_LAWS:
         raise ValueError(f"unknown shrinkage law {law!r}; allowed: {', '.join(SHRINKAGE_LAWS)}")
     _check_beta(beta)
+    if law == "none":
+        return 0.0
     geometric = _geometric_shrinkage(float(beta))
     if law == "geometric":
         return geometric

@@ -45,11 +45,11 @@ from grainsim.jit import jit
 from grainsim.pointers import sliding_force, small_angle, unit_angle
 
 # Parameter vector (see model.pack).
-P_E, P_G, P_GAMMA, P_R0, P_BETA, P_A, P_KSS, P_KST, P_KSR, P_ENECK = range(10)
-N_PARAMS = 10
+P_E, P_G, P_GAMMA, P_R0, P_BETA, P_A, P_KSS, P_KST, P_KSR, P_ENECK, P_RADIUS_LEVER = range(11)
+N_PARAMS = 11
 
 # Per-contact state slots (see model.SLOTS).
-L0, A, KSS, KST, KSR, ENECK = range(6)
+L0, A, KSS, KST, KSR, ENECK, LEVER = range(7)
 
 # Ledger entries (see model.LEDGER): energies by mode, then counts by mode.
 L_BREAK_ROLL, L_BREAK_SLIDE, L_BREAK_STRETCH, L_N_ROLL, L_N_SLIDE, L_N_STRETCH = range(6)
@@ -60,9 +60,10 @@ E_STRETCHING, E_SLIDING, E_ROLLING = range(3)
 
 @jit
 def init(md, cs, k, ri, rj, dist, tag):
-    """A new neck at rest at the current centre distance; it stores its own a, springs and L0."""
+    """A new neck at rest at the current centre distance; it stores its own a, springs, L0 and levers."""
     p = md[0]
     cs[L0, k] = dist
+    cs[LEVER, k] = 1.0 if p[P_RADIUS_LEVER] != 0.0 else dist / (ri + rj)
     cs[A, k] = p[P_A]
     cs[KSS, k] = p[P_KSS]
     cs[KST, k] = p[P_KST]
@@ -72,8 +73,9 @@ def init(md, cs, k, ri, rj, dist, tag):
 
 @jit
 def levers(cs, k, ri, rj):
-    """Lever arms h1, h2 of the sliding displacement: L0 split in the ratio of the radii."""
-    h = cs[L0, k] / (ri + rj)
+    """Lever arms h1, h2 of the sliding displacement: L0 split in the ratio of the radii
+    (``shear_lever: mid_plane``) or the radii themselves (``radius``), per slot LEVER."""
+    h = cs[LEVER, k]
     return h * ri, h * rj
 
 
@@ -173,7 +175,9 @@ def site_halfwidth(md, cs, k, ri, rj):
     return math.asin(min(1.0, cs[A, k] / md[0][P_R0]))
 
 
-def params_vector(material, reference_radius: float, beta: float, springs, e_neck: float) -> np.ndarray:
+def params_vector(
+    material, reference_radius: float, beta: float, springs, e_neck: float, radius_lever: bool
+) -> np.ndarray:
     """The float64 parameter vector the jitted functions read (see model.pack)."""
     vec = np.zeros(N_PARAMS)
     vec[P_E] = material.E
@@ -184,4 +188,5 @@ def params_vector(material, reference_radius: float, beta: float, springs, e_nec
     vec[P_A] = beta * reference_radius
     vec[P_KSS], vec[P_KST], vec[P_KSR] = springs
     vec[P_ENECK] = e_neck
+    vec[P_RADIUS_LEVER] = 1.0 if radius_lever else 0.0
     return vec

@@ -20,9 +20,13 @@ import math
 
 import attrs
 
+from grainsim.configtools import added_option
 from grainsim.contact import ContactModel, LedgerEntry
 from grainsim.validators import one_of
 from grainsim_sinter import geometry, law
+
+SHEAR_LEVERS = ("mid_plane", "radius")
+"""Lever arms of the neck's sliding displacement (docs/physics.md, "Choice: the lever arm")."""
 
 BETA_MAX = geometry.SHRINKAGE_BETA_MAX
 """sqrt(2/3): beyond it the shrinkage balance (both laws) has no solution."""
@@ -44,7 +48,12 @@ class SinterParams:
     beta: float = attrs.field(default=0.7, validator=_beta_range)
     """Sintering degree a / R0, in (beta_0, sqrt(2/3)); beta_0 = a0 / R0 is the JKR contact's."""
     shrinkage_law: str = attrs.field(default="source", validator=one_of(*geometry.SHRINKAGE_LAWS))
-    """'source': the geometric shrinkage rescaled to the source's 0.09 R at beta = 0.7; 'geometric': the balance."""
+    """'source': the geometric shrinkage rescaled to the source's 0.09 R at beta = 0.7; 'geometric': the balance;
+    'none': grains keep R (broken necks re-contact at 2R, new JKR contacts use R)."""
+    shear_lever: str = added_option("mid_plane", validator=one_of(*SHEAR_LEVERS))
+    """Lever arms h1, h2 of the sliding displacement: 'mid_plane', the rest length L0 split in the
+    ratio of the radii (the slip at the neck's mid-plane, R0 from each centre of equal grains), or
+    'radius', the grains' current radii R' (as the JKR law)."""
 
 
 def beta_0(material, radius: float) -> float:
@@ -102,29 +111,31 @@ def pack(params: SinterParams, material, scene):
     a = params.beta * radius
     springs = geometry.neck_springs(a, radius, material.E, material.G)
     e_neck = geometry.sintering_energy(params.beta, radius, material.gamma)  # pi a^2 gamma
-    return law.params_vector(material, radius, params.beta, springs, e_neck), ()
+    radius_lever = params.shear_lever == "radius"
+    return law.params_vector(material, radius, params.beta, springs, e_neck, radius_lever), ()
 
 
-def spring_periods(constants: dict[str, float], radius: float, mass: float) -> dict[str, float]:
+def spring_periods(constants: dict[str, float], mass: float, inertia: float, lever: float) -> dict[str, float]:
     """Oscillation periods 2 pi / omega of the neck springs between two equal grains.
 
     stretching: k_ss on the reduced mass m/2; sliding: k_st on a slip that
-    translation (1/m each) and rotation (h^2/I each, lever h = R) both feed,
-    like the JKR sliding spring; rolling (bending): k_sr on the relative
-    rotation (1/I each).
+    translation (1/m each) and rotation (lever^2/I each) both feed, like the
+    JKR sliding spring; rolling (bending): k_sr on the relative rotation (1/I each).
     """
-    inertia = 0.4 * mass * radius**2
     omega2 = {
         "sinter stretching": constants["k_ss"] * 2.0 / mass,
-        "sinter sliding": constants["k_st"] * (2.0 / mass + 2.0 * radius**2 / inertia),
+        "sinter sliding": constants["k_st"] * (2.0 / mass + 2.0 * lever**2 / inertia),
         "sinter rolling": constants["k_sr"] * 2.0 / inertia,
     }
     return {name: 2.0 * math.pi / math.sqrt(w2) for name, w2 in omega2.items()}
 
 
-def periods(params: SinterParams, material, radius: float, mass: float) -> dict[str, float]:
-    """Spring periods of this model (see :func:`spring_periods`); ``radius`` the original R."""
-    return spring_periods(sinter_constants(params, material, radius), radius, mass)
+def periods(params: SinterParams, material, radius: float, mass: float, inertia: float) -> dict[str, float]:
+    """Spring periods of this model (see :func:`spring_periods`); ``radius`` the original R, which
+    is the sliding lever of equal grains with ``shear_lever: mid_plane`` (R' with ``radius``)."""
+    constants = sinter_constants(params, material, radius)
+    lever = constants["R_shrunk"] if params.shear_lever == "radius" else radius
+    return spring_periods(constants, mass, inertia, lever)
 
 
 def rest_distance(params: SinterParams, material, ri: float, rj: float) -> float:
@@ -132,8 +143,9 @@ def rest_distance(params: SinterParams, material, ri: float, rj: float) -> float
     return ri + rj
 
 
-SLOTS = ("L0", "a", "k_ss", "k_st", "k_sr", "E_neck")
-"""Rest length, neck radius, the three springs and pi a^2 gamma, fixed when the neck is made."""
+SLOTS = ("L0", "a", "k_ss", "k_st", "k_sr", "E_neck", "lever")
+"""Rest length, neck radius, the three springs, pi a^2 gamma and the sliding levers per unit
+radius (L0 / (ri + rj) or 1), fixed when the neck is made."""
 
 LEDGER = (
     LedgerEntry("break_sintered_rolling", doc="stored energy of necks that broke in bending (rolling)"),

@@ -50,7 +50,10 @@ def prepare(config) -> tuple[Simulation, dict]:
     if config.run.dt is not None:
         dt = config.run.dt
     else:
-        dt, dt_spring, period = choose_time_step(scene.models, config.material, radius, mass, config.run.dt_factor)
+        inertia = config.grains.inertia_factor * mass * radius**2
+        dt, dt_spring, period = choose_time_step(
+            scene.models, config.material, radius, mass, inertia, config.run.dt_factor
+        )
     sim = Simulation(scene, dt, config.run.skin * radius)
     return sim, {"dt_s": dt, "dt_spring": dt_spring, "dt_spring_period_s": period}
 

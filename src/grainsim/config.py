@@ -13,10 +13,13 @@ from typing import Any
 import attrs
 import yaml
 
-from grainsim.configtools import ConfigError, Marks, apply_override, build, read_yaml, suggest, unstructure
+from grainsim.configtools import (
+    ConfigError, Marks, added_option, apply_override, build, read_yaml, suggest, unstructure,
+)
 from grainsim.material import Material
 from grainsim.registry import registry
-from grainsim.validators import positive
+from grainsim.state import INERTIA_FACTORS
+from grainsim.validators import one_of, positive
 
 
 @attrs.frozen
@@ -25,6 +28,13 @@ class GrainsConfig:
 
     radius: float = attrs.field(default=0.1e-6, validator=positive)
     """Grain radius R (m)."""
+    inertia: str = added_option("sphere", validator=one_of(*INERTIA_FACTORS))
+    """Moment of inertia of a grain: 'sphere', (2/5) m R^2 (SPEC section 1), or 'disk', (1/2) m R^2."""
+
+    @property
+    def inertia_factor(self) -> float:
+        """I / (m R^2) of the chosen shape."""
+        return INERTIA_FACTORS[self.inertia]
 
 
 @attrs.frozen
@@ -90,21 +100,28 @@ class Config:
     observers: dict[str, Any]
     output: OutputConfig
 
-    def to_dict(self) -> dict:
-        """The resolved config as plain data: every default filled in."""
+    def to_dict(self, identity: bool = False) -> dict:
+        """The resolved config as plain data: every default filled in.
+
+        ``identity``: without the options added later that are at their default
+        (:func:`grainsim.configtools.added_option`): what names a sweep point.
+        """
+        def plain(obj):
+            return unstructure(obj, identity)
+
         out = {
             "seed": self.seed,
-            "material": unstructure(self.material),
-            "grains": unstructure(self.grains),
-            "contacts": unstructure(self.contacts),
+            "material": plain(self.material),
+            "grains": plain(self.grains),
+            "contacts": plain(self.contacts),
             "scene": self.scene,
-            self.scene: unstructure(self.scene_params),
-            "run": unstructure(self.run),
-            "observers": unstructure(self.observers),
-            "output": unstructure(self.output),
+            self.scene: plain(self.scene_params),
+            "run": plain(self.run),
+            "observers": plain(self.observers),
+            "output": plain(self.output),
         }
         if self.sinter is not None:
-            out["sinter"] = unstructure(self.sinter)
+            out["sinter"] = plain(self.sinter)
         return out
 
     def to_yaml(self) -> str:

@@ -222,12 +222,35 @@ def build(cls, data, path: tuple, marks: Marks):
         raise marks.error(path, str(exc)) from None
 
 
-def unstructure(obj):
-    """Plain data (for YAML) from attrs objects, with every default filled in."""
+ADDED_OPTION = "grainsim_added_option"
+"""attrs metadata key of the fields made by :func:`added_option`."""
+
+
+def added_option(default, validator=None):
+    """An attrs field for an option added after sweep stores were first filled.
+
+    At its default such an option stays out of a config's identity
+    (``unstructure(..., identity=True)``, which names sweep points): a store
+    made before the option existed still names its runs, which are the runs
+    at the default. Any other value is part of the identity, like every field.
+    """
+    return attrs.field(default=default, validator=validator, metadata={ADDED_OPTION: True})
+
+
+def unstructure(obj, identity: bool = False):
+    """Plain data (for YAML) from attrs objects, with every default filled in.
+
+    ``identity``: leave out the :func:`added_option` fields that are at their
+    default (the data that names a sweep point).
+    """
     if attrs.has(type(obj)):
-        return {f.name: unstructure(getattr(obj, f.name)) for f in attrs.fields(type(obj)) if f.init}
+        return {
+            f.name: unstructure(getattr(obj, f.name), identity)
+            for f in attrs.fields(type(obj))
+            if f.init and not (identity and f.metadata.get(ADDED_OPTION) and getattr(obj, f.name) == f.default)
+        }
     if isinstance(obj, dict):
-        return {k: unstructure(v) for k, v in obj.items()}
+        return {k: unstructure(v, identity) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [unstructure(v) for v in obj]
+        return [unstructure(v, identity) for v in obj]
     return obj

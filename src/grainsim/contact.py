@@ -58,6 +58,11 @@ Optional, and worth it for speed: the common case of ``force`` alone::
         LLVM vectorises (4 or 8 contacts per instruction). Without it every
         contact takes ``force``, which is correct and about 1.3x slower.
 
+A choice between laws that the kernel should compile rather than test at
+every call (so that the default costs nothing) is made by
+``compiled_functions``: it names, for given parameters, the functions that
+replace some of ``functions`` (see :func:`kernel_models`).
+
 Optional, for models whose contacts leave a mark when they break::
 
     site_halfwidth(md, cs, k, ri, rj) -> float   angular half-width of the scar
@@ -113,7 +118,8 @@ class ContactModel:
     pack: Callable[..., tuple[np.ndarray, tuple]]
     """``pack(params, material, scene) -> (float64 params vector, extra arrays)``."""
     periods: Callable[..., dict[str, float]]
-    """``periods(params, material, radius, mass) -> {spring name: oscillation period (s)}``."""
+    """``periods(params, material, radius, mass, inertia) -> {spring name: oscillation period (s)}``
+    for grains of that radius (the original R), mass and moment of inertia (kg m^2)."""
     rest_distance: Callable[..., float]
     """``rest_distance(params, material, ri, rj) -> centre distance where the contact is at rest``."""
     constants: Callable[..., dict[str, float]] | None = None
@@ -127,6 +133,13 @@ class ContactModel:
     ground state when it forms. The outcome observer's proof that a fragment cannot come
     apart (docs/physics.md, "Stop rule") rests on them; a model without them is never
     proven unbreakable, so runs with its contacts go to ``run.max_time``."""
+    compiled_functions: Callable[..., dict[str, str]] | None = None
+    """``compiled_functions(params, models, touch) -> {role: "module:function"}``: the jitted
+    functions that replace some of ``functions`` for these parameters, for a choice compiled
+    into the kernel instead of read at run time, so that the default choice costs nothing
+    (the JKR law's ``snap_in``). ``models`` and ``touch`` are the scene's (record, params)
+    list and touch-model id, for a model that inherits the choice from another (the rough
+    contact from the scene's JKR touch model)."""
     doc: str = ""
 
     def __attrs_post_init__(self):
@@ -145,3 +158,13 @@ class ContactModel:
     def default_params(self) -> Any:
         """The parameter object with every default filled in."""
         return self.params()
+
+    def compiled_for(self, params, models, touch: int) -> "ContactModel":
+        """This record with the jitted functions ``params`` compile (see ``compiled_functions``)."""
+        chosen = self.compiled_functions(params, models, touch) if self.compiled_functions else {}
+        return attrs.evolve(self, functions={**self.functions, **chosen}) if chosen else self
+
+
+def kernel_models(models, touch: int) -> list[ContactModel]:
+    """The records whose functions a scene's kernel compiles, from its (record, params) pairs."""
+    return [model.compiled_for(params, models, touch) for model, params in models]

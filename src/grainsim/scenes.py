@@ -117,6 +117,7 @@ def build_pair(config) -> Scene:
         pairs=np.array([[0, 1]]) if p.bonded else np.zeros((0, 2), dtype=np.int64),
         pair_models=np.array([mid]) if p.bonded else np.zeros(0, dtype=np.int64),
         reference_radius=radius,
+        inertia_factor=config.grains.inertia_factor,
     )
 
 
@@ -267,6 +268,7 @@ def build_collision(config) -> Scene:
         pair_models=np.full(len(placed.pairs), mid, dtype=np.int64),
         reference_radius=radius,
         groups=placed.groups,
+        inertia_factor=config.grains.inertia_factor,
     )
 
 

@@ -5,10 +5,11 @@ from __future__ import annotations
 import attrs
 import numpy as np
 
+from grainsim.contact import kernel_models
 from grainsim.kernel import status as st
 from grainsim.kernel.codegen import load_kernel
 from grainsim.ledger import Ledger
-from grainsim.state import State
+from grainsim.state import SPHERE, State
 
 
 class SimulationError(RuntimeError):
@@ -48,6 +49,8 @@ class Scene:
     """The radius R the scene's lengths are quoted in (defaults to the mean radius)."""
     groups: np.ndarray = None
     """Which input aggregate each grain came from (0 for all when there is one)."""
+    inertia_factor: float = SPHERE
+    """I / (m r^2) of every grain (:data:`grainsim.state.INERTIA_FACTORS`)."""
 
     def __attrs_post_init__(self):
         n = len(self.radius)
@@ -101,11 +104,12 @@ class Simulation:
         self.scene = scene
         self.dt = float(dt)
         self.skin = float(skin)
-        self.models = [model for model, _ in scene.models]
+        self.models = kernel_models(scene.models, scene.touch)
         self.kernel = load_kernel(self.models, scene.touch)
         self.ledger = Ledger(self.models)
         n_slots = max(len(model.slots) for model in self.models)
-        self.state = State.empty(scene.pos, scene.vel, scene.phi, scene.omega, scene.radius, scene.mass, n_slots)
+        self.state = State.empty(scene.pos, scene.vel, scene.phi, scene.omega, scene.radius, scene.mass, n_slots,
+                                 inertia_factor=scene.inertia_factor)
         self.mdata, self.extras = model_data(scene, self.ledger)
         pairs = np.ascontiguousarray(scene.pairs, dtype=np.int64).reshape(-1, 2)
         mids = np.ascontiguousarray(scene.pair_models, dtype=np.int64)

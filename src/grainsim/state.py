@@ -5,6 +5,12 @@ from __future__ import annotations
 import attrs
 import numpy as np
 
+INERTIA_FACTORS = {"sphere": 0.4, "disk": 0.5}
+"""I / (m R^2) of a grain by its shape: a sphere (SPEC section 1, the default) or a disk
+(the moment a 2D grain would have; config ``grains.inertia``)."""
+
+SPHERE = INERTIA_FACTORS["sphere"]
+
 CONTACT_AXIS = {"ci": 0, "cj": 0, "cmodel": 0, "cptr": 0, "cpend": 0, "cstate": 1}
 """The contact arrays and the axis along which each holds the contacts."""
 
@@ -73,13 +79,18 @@ class State:
     counts: np.ndarray
 
     @classmethod
-    def empty(cls, pos, vel, phi, omega, radius, mass, n_slots, contact_capacity=None, grain_contacts=8):
-        """A state for grains with no contact yet; capacities grow on demand."""
+    def empty(cls, pos, vel, phi, omega, radius, mass, n_slots, contact_capacity=None, grain_contacts=8,
+              inertia_factor=SPHERE):
+        """A state for grains with no contact yet; capacities grow on demand.
+
+        Moments of inertia: ``inertia_factor`` m r^2 with r the grains' radii as given
+        (the shrunk R' in a sintered scene); see :data:`INERTIA_FACTORS`.
+        """
         n = len(radius)
         cap = padded_capacity(contact_capacity or 4 * n)
         posref = np.full((n, 2), np.inf)  # forces a neighbour-list build at the first step
         mass = np.array(mass, dtype=np.float64).reshape(n)
-        inertia = 0.4 * mass * np.asarray(radius, dtype=np.float64) ** 2
+        inertia = inertia_factor * mass * np.asarray(radius, dtype=np.float64) ** 2
         return cls(
             pos=np.array(pos, dtype=np.float64).reshape(n, 2),
             vel=np.array(vel, dtype=np.float64).reshape(n, 2),

@@ -40,16 +40,19 @@ def _jkr_scales(material, radius: float) -> tuple[float, float, float, float]:
     return rstar, delta_0, delta_c, f_c
 
 
-def spring_periods(models, material, radius: float, mass: float) -> dict[str, float]:
-    """Every spring period of every model in play (s)."""
+def spring_periods(models, material, radius: float, mass: float, inertia: float) -> dict[str, float]:
+    """Every spring period of every model in play (s), for grains of ``radius``, ``mass`` and
+    moment of inertia ``inertia`` (kg m^2)."""
     periods: dict[str, float] = {}
     for model, params in models:
-        periods.update(model.periods(params, material, radius, mass))
+        periods.update(model.periods(params, material, radius, mass, inertia))
     return periods
 
 
-def choose_time_step(models, material, radius: float, mass: float, factor: float) -> tuple[float, str, float]:
+def choose_time_step(
+    models, material, radius: float, mass: float, inertia: float, factor: float
+) -> tuple[float, str, float]:
     """(dt, name of the spring that set it, its period): dt = factor x the shortest period."""
-    periods = spring_periods(models, material, radius, mass)
+    periods = spring_periods(models, material, radius, mass, inertia)
     name = min(periods, key=periods.get)
     return factor * periods[name], name, periods[name]

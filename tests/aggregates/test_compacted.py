@@ -21,6 +21,7 @@ from grainsim.aggregates.rest import relax_to_rest
 from grainsim.material import Material
 from grainsim.scenes import SCENES, place_pair
 from grainsim.simulation import Scene, Simulation
+from grainsim.state import SPHERE
 from grainsim.timestep import choose_time_step
 from grainsim_jkr.model import MODEL as JKR
 from grainsim_jkr.model import JKRParams
@@ -30,7 +31,7 @@ MATERIAL = Material()
 MASS = MATERIAL.grain_mass(R)
 REST = JKR.rest_distance(JKRParams(), MATERIAL, R, R)  # 2R - delta_0
 MODELS = [(JKR, JKRParams())]
-DT = choose_time_step(MODELS, MATERIAL, R, MASS, 0.05)[0]
+DT = choose_time_step(MODELS, MATERIAL, R, MASS, SPHERE * MASS * R**2, 0.05)[0]
 
 
 @pytest.fixture(scope="module")

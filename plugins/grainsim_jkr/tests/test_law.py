@@ -21,9 +21,9 @@ R = 0.1e-6
 C = jkr_constants(JKRParams(), MAT, R)
 
 
-def contact(r1=R, r2=R, dist=None, xi_c=2e-10):
-    """(md, cs) of one fresh contact between grains of radii r1, r2."""
-    md = (law.params_vector(MAT, xi_c, 1.0), np.zeros(6), np.zeros(3))
+def contact(r1=R, r2=R, dist=None, xi_c=2e-10, snap_in="motion"):
+    """(md, cs) of one fresh contact between grains of radii r1, r2 (formed at rest unless ``dist``)."""
+    md = (law.params_vector(MAT, xi_c, 1.0, snap_in == "dissipated"), np.zeros(law.N_LEDGER), np.zeros(3))
     cs = np.zeros((len(SLOTS), 1))
     rstar = r1 * r2 / (r1 + r2)
     d0 = (9 * math.pi * MAT.gamma * rstar**2 / MAT.E_star) ** (2 / 3) / (3 * rstar)
@@ -93,6 +93,69 @@ def test_formation_books_the_energy_that_appears():
     """A contact formed at delta = 0 starts with U_N(0) - U_N(delta_0) = 0.61 F_c delta_c."""
     md, cs = contact(dist=2 * R)
     assert -md[1][law.L_FORM] == approx(0.61 * C["F_c"] * C["delta_c"], rel=5e-3)
+
+
+# --- snap_in: dissipated ------------------------------------------------------------
+
+
+FORCE = {"motion": law.force, "dissipated": law.force_dissipated}
+ENERGY = {"motion": law.energy, "dissipated": law.energy_dissipated}
+
+
+def pull(snap_in, md, cs, delta):
+    """Normal force of the aligned pair at overlap delta, through the law of ``snap_in``."""
+    dist = 2 * R - delta
+    fn, ft, m1, m2, d1, d2, broken = FORCE[snap_in](md, cs, 0, R, R, dist, 1.0, 0.0, -1.0, 0.0, 1.0, 0.0)
+    return fn, broken
+
+
+def stored(snap_in, md, cs, delta):
+    """Stored energy of the aligned pair at overlap delta."""
+    md[2][:] = 0.0
+    ENERGY[snap_in](md, cs, 0, R, R, 2 * R - delta, 1.0, 0.0, -1.0, 0.0, 1.0, 0.0)
+    return float(md[2].sum())
+
+
+@pytest.mark.parametrize("delta_f", [0.0, 0.3 * C["delta_0"]])
+def test_dissipated_contact_is_born_in_equilibrium(delta_f):
+    """Formed at delta_f, a dissipated contact holds no force and no energy; it books the
+    same contact_formation as a motion contact, and the same amount to snap_in."""
+    moving, moving_cs = contact(dist=2 * R - delta_f)
+    md, cs = contact(dist=2 * R - delta_f, snap_in="dissipated")
+    released = -moving[1][law.L_FORM]
+    assert released == approx(stored("motion", moving, moving_cs, delta_f), rel=1e-12)
+    bound = law.FORM_COEFF * C["F_c"] * C["delta_c"]  # 0.607 F_c delta_c, reached at delta_f = 0
+    assert released <= bound * (1 + 1e-9) and (delta_f > 0 or released == approx(bound, rel=1e-9))
+    assert md[1][law.L_FORM] == moving[1][law.L_FORM]
+    assert md[1][law.L_SNAP] == released and moving[1][law.L_SNAP] == 0.0
+    assert cs[law.OFFSET, 0] == approx(delta_f - C["delta_0"], rel=1e-12)
+    fn, broken = pull("dissipated", md, cs, delta_f)
+    assert not broken and abs(fn) < 1e-9 * C["F_c"]
+    assert stored("dissipated", md, cs, delta_f) < 1e-12 * C["F_c"] * C["delta_c"]
+
+
+@pytest.mark.parametrize("snap_in", ["motion", "dissipated"])
+def test_pull_off_and_e_break_relative_to_equilibrium(snap_in):
+    """Formed at touch and pulled quasi-statically from its equilibrium (delta_0 for motion,
+    0 for dissipated: delta_f = 0, offset -delta_0): the largest pull is -F_c, the contact
+    holds down to delta_c below the touch point (-delta_c; -delta_0 - delta_c) and breaks just past it,
+    the work of the pull is E_break and the break books it."""
+    md, cs = contact(dist=2 * R, snap_in=snap_in)
+    shift = -C["delta_0"] if snap_in == "dissipated" else 0.0
+    deltas = shift + np.linspace(C["delta_0"], -C["delta_c"] * (1 - 1e-9), 40001)
+    forces = []
+    for delta in deltas:
+        fn, broken = pull(snap_in, md, cs, delta)
+        assert not broken, f"broke early at delta = {delta:.4e}"
+        forces.append(fn)
+    forces = np.array(forces)
+    assert abs(forces[0]) < 1e-9 * C["F_c"]
+    assert forces.min() == approx(-C["F_c"], rel=1e-6)
+    assert forces[-1] == approx(-5 / 9 * C["F_c"], rel=1e-4)
+    assert np.trapezoid(forces, deltas) == approx(C["E_break"], rel=1e-4)
+    fn, broken = pull(snap_in, md, cs, shift - C["delta_c"] * (1 + 1e-9))
+    assert broken and fn == 0.0
+    assert md[1][law.L_BREAK] == approx(C["E_break"], rel=1e-8)
 
 
 def drive(md, cs, r1, r2, steps, phi1_of, phi2_of, theta_of):

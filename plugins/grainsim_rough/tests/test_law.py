@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from grainsim.material import Material
+from grainsim.state import SPHERE
 from grainsim_jkr import law as jkr_law
 from grainsim_jkr.model import MODEL as JKR
 from grainsim_jkr.model import JKRParams, jkr_constants
@@ -57,8 +58,9 @@ def test_pack_allocates_the_site_arrays_and_keeps_the_jkr_layout():
 
 def test_jkr_parameters_follow_the_touch_model_unless_set():
     scene = _Scene(models=[(JKR, JKRParams(xi_c=30e-10, sliding_stiffness="wada"))])
-    assert jkr_params(RoughParams(), scene) == JKRParams(xi_c=30e-10, sliding_stiffness="wada")
-    assert jkr_params(RoughParams(xi_c=5e-10), scene) == JKRParams(xi_c=5e-10, sliding_stiffness="wada")
+    touch = scene.models[0][1]
+    assert jkr_params(RoughParams(), touch) == JKRParams(xi_c=30e-10, sliding_stiffness="wada")
+    assert jkr_params(RoughParams(xi_c=5e-10), touch) == JKRParams(xi_c=5e-10, sliding_stiffness="wada")
     md = new_md(RoughParams(), scene)
     assert md[0][jkr_law.P_XI_C] == 30e-10 and md[0][jkr_law.P_KT_FACTOR] == 0.5
 
@@ -191,8 +193,9 @@ def test_rough_constants_match_a_both_sides_contact():
     assert c["F_c"] == approx(slots[jkr_law.FC], rel=1e-12)
     assert c["F_c"] == approx(3 * math.pi * MAT.gamma * F * R / 2, rel=1e-12)
     assert MODEL.rest_distance(RoughParams(), MAT, R, R) == approx(2 * R - slots[jkr_law.D0], rel=1e-15)
-    periods = MODEL.periods(RoughParams(), MAT, R, MAT.grain_mass(R))
-    jkr_periods = JKR.periods(JKRParams(), MAT, R, MAT.grain_mass(R))
+    mass = MAT.grain_mass(R)
+    periods = MODEL.periods(RoughParams(), MAT, R, mass, SPHERE * mass * R**2)
+    jkr_periods = JKR.periods(JKRParams(), MAT, R, mass, SPHERE * mass * R**2)
     assert periods["rough normal"] > jkr_periods["jkr normal"]  # k_n ~ R*^(2/3): softer
     assert periods["rough rolling"] == approx(jkr_periods["jkr rolling"], rel=1e-12)  # k_r R*^2, true R*
 

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from grainsim_sinter.geometry import (
     SHRINKAGE_BETA_MAX,
+    BALANCE_LAWS,
     SHRINKAGE_LAWS,
     neck_circle_radius,
     neck_critical,
@@ -182,11 +183,18 @@ def test_source_law_is_a_constant_rescaling():
     assert ratios == approx([0.09 / shrinkage(0.7, "geometric")] * 4, rel=1e-12)
 
 
-@pytest.mark.parametrize("law", SHRINKAGE_LAWS)
+@pytest.mark.parametrize("law", BALANCE_LAWS)
 def test_shrinkage_is_monotonic_in_beta(law):
     values = [shrinkage(b, law) for b in np.linspace(0.02, 0.8, 40)]
     assert values[0] > 0
     assert np.all(np.diff(values) > 0)
+
+
+def test_law_none_keeps_the_radius():
+    assert SHRINKAGE_LAWS == BALANCE_LAWS + ("none",)
+    for beta in (0.2, 0.7, 0.9):  # no balance, so no sqrt(2/3) limit either
+        assert shrinkage(beta, "none") == 0.0
+        assert shrunk_radius(beta, R, "none") == R
 
 
 def test_shrunk_radius():
@@ -210,13 +218,13 @@ def test_beta_outside_unit_interval_raises(beta):
 
 
 def test_unknown_law_names_the_allowed_ones():
-    with pytest.raises(ValueError, match="geometric.*source"):
+    with pytest.raises(ValueError, match="geometric.*source.*none"):
         shrinkage(0.5, "sirono")
     with pytest.raises(ValueError, match="geometric.*source"):
         shrunk_radius(0.5, R, law="Geometric")
 
 
-@pytest.mark.parametrize("law", SHRINKAGE_LAWS)
+@pytest.mark.parametrize("law", BALANCE_LAWS)
 def test_shrinkage_beyond_the_balance_limit_raises(law):
     assert SHRINKAGE_BETA_MAX == approx(math.sqrt(2 / 3))
     shrinkage(0.81, law)

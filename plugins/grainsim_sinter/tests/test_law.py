@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from grainsim.material import Material
+from grainsim.state import SPHERE
 from grainsim_jkr.model import MODEL as JKR
 from grainsim_jkr.model import JKRParams
 from grainsim_sinter import geometry, law
@@ -353,7 +354,7 @@ def test_energy_conserved_to_order_dt_squared():
     4.7: the sampled maximum of an oscillating error is not exactly the peak)
     per halving, and be below 1e-3 of the kinetic energy at the finest step.
     """
-    periods = MODEL.periods(PARAMS, MAT, R0, MAT.grain_mass(R0))
+    periods = MODEL.periods(PARAMS, MAT, R0, MAT.grain_mass(R0), SPHERE * MAT.grain_mass(R0) * R0**2)
     assert min(periods.values()) == approx(2.2e-10, rel=0.1)
     errors = []
     for dt in (8e-12, 4e-12, 2e-12):
@@ -375,7 +376,7 @@ def test_stretching_period_matches_periods():
     """Pure stretch (no rotation, no shear): after one predicted period the pair is back where it started."""
     from grainsim.simulation import Simulation
 
-    period = MODEL.periods(PARAMS, MAT, R0, MAT.grain_mass(R0))["sinter stretching"]
+    period = MODEL.periods(PARAMS, MAT, R0, MAT.grain_mass(R0), SPHERE * MAT.grain_mass(R0) * R0**2)["sinter stretching"]
     n = 400
     sim = Simulation(_scene([[2.0, 0.0], [-2.0, 0.0]], [0.0, 0.0]), dt=period / n, skin=0.2 * R0)
     amplitude = 2.0 / (2 * math.pi / period)  # v / omega for one grain

@@ -362,6 +362,7 @@ def compacted(
         parameters and, per level, the merges' facts (grains lost, simulated
         time, settled or not, residual vibration, wall time).
     """
+    from grainsim.state import SPHERE
     from grainsim.timestep import choose_time_step, wada_time
     from grainsim_jkr.model import MODEL, JKRParams
 
@@ -374,7 +375,9 @@ def compacted(
     jkr = JKRParams(xi_c=params.xi_c)
     models = [(MODEL, jkr)]
     mass = material.grain_mass(radius)
-    dt, _, _ = choose_time_step(models, material, radius, mass, params.dt_factor)
+    # Growth collisions are between spheres whatever a run's grains.inertia: the aggregate
+    # (and its cache file) depends on the generator's parameters only.
+    dt, _, _ = choose_time_step(models, material, radius, mass, SPHERE * mass * radius**2, params.dt_factor)
     t_c = wada_time(material, radius)
     setup = _Setup(
         radius=radius,

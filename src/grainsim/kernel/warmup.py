@@ -21,6 +21,7 @@ import sys
 
 import numpy as np
 
+from grainsim.contact import kernel_models
 from grainsim.kernel.codegen import kernel_path, load_kernel
 from grainsim.ledger import Ledger
 from grainsim.simulation import Scene, model_data
@@ -36,7 +37,7 @@ def start(models, touch: int, material, radius: float) -> subprocess.Popen | Non
     if (os.cpu_count() or 1) < 2 or os.environ.get("GRAINSIM_NO_WARMUP"):
         return None
     try:
-        kernel_path([m for m, _ in models], touch).with_suffix(".warm").open("x").close()
+        kernel_path(kernel_models(models, touch), touch).with_suffix(".warm").open("x").close()
     except FileExistsError:
         return None
     helper = subprocess.Popen(
@@ -60,8 +61,9 @@ def compile_after_contacts(models, touch: int, material, radius: float) -> None:
         material=material, models=models, touch=touch, pos=np.array([[0.0, 0.0], [4.0 * radius, 0.0]]),
         vel=np.zeros((2, 2)), radius=np.full(2, radius), mass=np.ones(2),
     )
-    kernel = load_kernel([m for m, _ in models], touch)
-    mdata, _ = model_data(scene, Ledger([m for m, _ in models]))
+    records = kernel_models(models, touch)
+    kernel = load_kernel(records, touch)
+    mdata, _ = model_data(scene, Ledger(records))
     s = State.empty(scene.pos, scene.vel, scene.phi, scene.omega, scene.radius, scene.mass,
                     max(len(m.slots) for m, _ in models))
     k, g = np.int64(0), np.uint64(0)

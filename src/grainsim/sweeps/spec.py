@@ -33,7 +33,10 @@ in the grid, so adding values to an axis leaves the other points' seeds alone.
 Every point's config is validated with :func:`grainsim.load_config` when the
 sweep is loaded, before anything runs. A point's id is a hash of its resolved
 config (every default filled in), so the id names exactly one run: the run
-directory ``OUT/runs/<id>/`` and the row of the results store.
+directory ``OUT/runs/<id>/`` and the row of the results store. Options
+added after stores were first filled (:func:`grainsim.configtools.added_option`)
+enter the hash only when they differ from their defaults, so existing stores
+keep naming their runs.
 """
 
 from __future__ import annotations
@@ -358,7 +361,8 @@ def load_sweep(path: str | Path, shorten: dict | None = None) -> SweepSpec:
             raise ConfigError(f"point {index} ({label}): {'.'.join(map(str, exc.path)) or '(top level)'}: {exc.message}",
                               str(path), ("axes",), marks.at(("axes",))) from None
         resolved = config.to_dict()
-        point_id = hashlib.sha256(canonical_json(resolved).encode()).hexdigest()[:12]
+        # Options added later leave the ids of runs at their defaults alone (configtools.added_option).
+        point_id = hashlib.sha256(canonical_json(config.to_dict(identity=True)).encode()).hexdigest()[:12]
         if point_id in ids:
             raise marks.error(("axes",), f"points {ids[point_id]} and {index} ({label}) are the same run (identical configs)")
         ids[point_id] = index
