@@ -68,6 +68,9 @@ E_NORMAL, E_ROLLING, E_SLIDING = range(3)
 Y_CRIT = 6.0 ** (-1.0 / 3.0)
 """sqrt(a/a0) at the break point, where d(delta)/da = 0."""
 
+DC_OVER_D0 = 1.5 * 6.0 ** (-1.0 / 3.0)
+"""delta_c / delta_0 = 3 / (2 6^(1/3)) = 0.8255, the same for every contact (see set_constants)."""
+
 U_COEFF = 4.0 * 6.0 ** (1.0 / 3.0)
 """U_N = F_c delta_c U_COEFF [(4/5) x^5 - (4/3) x^(7/2) + (1/3) x^2], x = a/a0."""
 
@@ -260,18 +263,26 @@ def steady_force(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     vectorises it. handled = False for a break, a spring cut or a root not
     converged: the kernel then calls :func:`force`.
     """
-    return steady_law(md, cs, k, ri + rj - dist, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+    return steady_law(md, cs, k, ri + rj - dist, False, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
 
 
 @jit(inline="always")
 def steady_force_dissipated(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
-    """:func:`steady_force` of a contact born in equilibrium (``snap_in: dissipated``)."""
-    return steady_law(md, cs, k, ri + rj - dist - cs[OFFSET, k], ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
+    """:func:`steady_force` of a contact born in equilibrium (``snap_in: dissipated``).
+
+    The break test is made on delta / delta_0, a hair on the safe side (1e-9): reading the
+    slot DC as well as OFFSET is one row stream too many, and LLVM no longer vectorises the
+    loop (measured: 1.3x slower contact pass). A contact that close to its break goes to
+    :func:`force`, which tests delta < -delta_c exactly.
+    """
+    return steady_law(md, cs, k, ri + rj - dist - cs[OFFSET, k], True, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y)
 
 
 @jit(inline="always")
-def steady_law(md, cs, k, delta, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
-    """:func:`steady_force` with the normal law at overlap ``delta``."""
+def steady_law(md, cs, k, delta, relative_break, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
+    """:func:`steady_force` with the normal law at overlap ``delta``. The break test is
+    delta >= -delta_c, or with ``relative_break`` (a constant of the caller) the test on
+    delta / delta_0 of :func:`steady_force_dissipated`."""
     d = delta * cs[INV_D0, k]
     y0 = cs[Y, k]
     y1, _ = newton_step(d, y0)
@@ -279,7 +290,8 @@ def steady_law(md, cs, k, delta, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     xi_c = md[0][P_XI_C]
     xi2, s = rolling_sliding(cs[RSTAR, k], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
     handled = (
-        (delta >= -cs[DC, k]) & (xi2 <= xi_c * xi_c) & (abs(s) <= cs[UTC, k]) & converged
+        ((d >= -DC_OVER_D0 * (1.0 - 1e-9)) if relative_break else (delta >= -cs[DC, k]))
+        & (xi2 <= xi_c * xi_c) & (abs(s) <= cs[UTC, k]) & converged
         & (y0 > Y_CRIT * (1.0 + 1e-9)) & (y1 >= Y_CRIT) & (y >= Y_CRIT)
     )
     y3 = y * y * y

@@ -60,6 +60,23 @@ def compacted(tmp_path):
     )
 
 
+def test_modelling_choices_are_facts(tmp_path):
+    """Runs that differ in one modelling choice are different points, never pooled; a choice at
+    its default everywhere is no varying fact; configs resolved before a choice existed get its default."""
+    store = make_store(tmp_path, "choices", axes={
+        "seed": [1, 2], "sinter.beta, contacts.models.jkr.snap_in, sinter.shear_lever":
+            [[0.7, "motion", "mid_plane"], [0.7, "dissipated", "mid_plane"], [0.7, "motion", "radius"],
+             [0.123, "motion", "mid_plane"], [0.123, "dissipated", "mid_plane"]]})
+    runs = figures.load_runs(store)
+    assert figures.varying(runs) == ["beta", "snap_in", "shear_lever"]
+    assert {r.facts["shear_lever"] for r in runs if r.facts["beta"] == 0.123} == {"mid_plane"}
+    stats = figures.group_stats(runs, lambda r: r.facts["velocity"], lambda r: figures.summary_value(r, "sticking_efficiency"),
+                                ["beta", "snap_in", "shear_lever"], figures.varying(runs))
+    assert len(stats) == 5 and all(p.n == 2 for ps in stats.values() for p in ps)
+    old = figures.run_facts({"sinter": {"beta": 0.7}, "collision": {"velocity": 10.0}})
+    assert (old["snap_in"], old["inertia"], old["shear_lever"], old["max_time"]) == ("motion", "sphere", "mid_plane", 20000.0)
+
+
 def test_means_and_standard_deviations(bcca):
     runs = figures.load_runs(bcca)
     assert len(runs) == 18

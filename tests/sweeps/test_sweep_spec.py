@@ -156,6 +156,78 @@ def test_campaign_files_load():
                            for p in spec.points)
 
 
+SENSITIVITY_DEFAULTS = {
+    "run.max_time": 20000, "run.dt_factor": 0.02, "contacts.models.jkr.snap_in": "motion",
+    "contacts.models.jkr.sliding_stiffness": "source", "grains.inertia": "sphere",
+    "sinter.shrinkage_law": "source", "sinter.shear_lever": "mid_plane",
+}
+SENSITIVITY_FLIPS = {
+    "run.max_time": 3168, "run.dt_factor": 0.01, "contacts.models.jkr.snap_in": "dissipated",
+    "contacts.models.jkr.sliding_stiffness": "wada", "grains.inertia": "disk",
+    "sinter.shrinkage_law": ["geometric", "none"], "sinter.shear_lever": "radius",
+}
+SINTER_ONLY = {"sinter.shrinkage_law", "sinter.shear_lever"}
+
+
+def test_sensitivity_campaign_flips_one_choice_at_a_time():
+    """configs/sweeps/sensitivity.yaml: seeds 1-5 slowest; per seed and case the default and
+    every flip of one choice (the sinter-only ones only at beta 0.7); full-size, to max_time."""
+    spec = load_sweep(REPO / "configs" / "sweeps" / "sensitivity.yaml")
+    points = spec.points
+    assert spec.axis_keys[0] == "seed"
+    assert [p.params["seed"] for p in points] == sorted(p.params["seed"] for p in points)
+    assert sorted({p.params["seed"] for p in points}) == [1, 2, 3, 4, 5]
+    cases = {(0.7, 10), (0.123, 30), (0.123, 10)}
+    expected = {}
+    for beta, velocity in cases:
+        flips = [("default", None)]
+        for key, values in SENSITIVITY_FLIPS.items():
+            if beta < 0.2 and key in SINTER_ONLY:
+                continue
+            flips += [(key, v) for v in (values if isinstance(values, list) else [values])]
+        expected[(beta, velocity)] = flips
+    seen = {}
+    for p in points:
+        case = (p.params["sinter.beta"], p.params["collision.velocity"])
+        changed = [k for k, v in SENSITIVITY_DEFAULTS.items() if p.params[k] != v]
+        assert len(changed) <= 1, p.label
+        flip = (changed[0], p.params[changed[0]]) if changed else ("default", None)
+        seen.setdefault((p.params["seed"], case), []).append(flip)
+        config = p.config
+        assert config["observers"]["outcome"]["stop"] == "never" and "snapshots" not in config["observers"]
+        assert [a["grains"] for a in config["collision"]["aggregates"]] == [1024, 1024]
+        assert config["contacts"]["models"]["jkr"]["xi_c"] == 2e-10
+    assert set(seen) == {(seed, case) for seed in range(1, 6) for case in cases}
+    for (seed, case), flips in seen.items():
+        assert sorted(flips, key=str) == sorted(expected[case], key=str), (seed, case)
+    assert len(points) == 5 * (9 + 6 + 6)
+
+
+def test_options_added_later_keep_the_ids_of_existing_stores():
+    """Point ids hash the resolved config without the options added after the first stores
+    were filled (grains.inertia, snap_in, shear_lever) while they are at their defaults: the
+    ids below were those of these points before the options existed. A failure here means a
+    change renames every run of every existing store; declare a new option with
+    grainsim.configtools.added_option to keep them."""
+    smoke = load_sweep(SMOKE)
+    validation = load_sweep(REPO / "configs" / "validation" / "bcca.yaml")
+    assert [p.point_id for p in smoke.points[:2]] == ["cc5917fd191f", "6cbb483e48ba"]
+    assert [p.point_id for p in validation.points[:2]] == ["d08fc8cbd330", "82de4da9f4f0"]
+    point = smoke.points[0]
+    assert point.config["grains"]["inertia"] == "sphere"  # the full config has the option
+    assert point.config["contacts"]["models"]["jkr"]["snap_in"] == "motion"
+
+
+def test_options_added_later_count_in_the_id_when_set(tmp_path):
+    spec = load_sweep(write_sweep(tmp_path, axes={"seed": [3], "grains.inertia": ["sphere", "disk"],
+                                                  "contacts.models.jkr.snap_in": ["motion", "dissipated"]}))
+    assert len({p.point_id for p in spec.points}) == 4
+    plain = load_sweep(write_sweep(tmp_path, "plain", axes={"seed": [3]}))
+    (default,) = [p for p in spec.points if p.params["grains.inertia"] == "sphere"
+                  and p.params["contacts.models.jkr.snap_in"] == "motion"]
+    assert default.point_id == plain.points[0].point_id  # set to the default: the same run
+
+
 def test_smoke_is_small():
     spec = load_sweep(SMOKE)
     assert spec.shorten is not None and spec.shorten.grains <= 32 and spec.shorten.max_time <= 2000

@@ -5,7 +5,11 @@ its *facts*, read from its resolved config: ``beta`` (the sintering degree,
 beta_0 = 0.1237 for a run without sintering), ``velocity`` (Vc), ``xi_c``
 (of the JKR contacts), ``generator`` and ``grains`` (of the first aggregate),
 ``vg`` and ``growth_xi_c`` (growth velocity and xi_c of a compacted
-aggregate). Runs that agree on every fact that varies in the store are the
+aggregate), and the modelling choices (``CHOICES``: run length, dt factor,
+snap-in, sliding stiffness, inertia, shrinkage law, shear lever; as
+configured, also where a choice has no effect, e.g. the shrinkage law of an
+unsintered run), so that a store of a sensitivity sweep never pools variants.
+Runs that agree on every fact that varies in the store are the
 runs of one point (seeds, orientations): a figure shows their mean, with the
 standard deviation over them (ddof = 1; none for a single run) as error
 bars. Facts that vary but are not on a figure's axes make its series (one
@@ -32,10 +36,19 @@ from grainsim.io import atomic_output
 from grainsim.sweeps.spec import get_dotted
 from grainsim.sweeps.store import open_store
 
-FACTS = ("beta", "velocity", "xi_c", "generator", "grains", "vg", "growth_xi_c")
+CHOICES = {
+    "max_time": "run.max_time", "dt_factor": "run.dt_factor", "snap_in": "contacts.models.jkr.snap_in",
+    "sliding_stiffness": "contacts.models.jkr.sliding_stiffness", "inertia": "grains.inertia",
+    "shrinkage_law": "sinter.shrinkage_law", "shear_lever": "sinter.shear_lever",
+}
+"""Facts of the modelling choices (docs/physics.md, last section) -> their config keys."""
+
+FACTS = ("beta", "velocity", "xi_c", "generator", "grains", "vg", "growth_xi_c", *CHOICES)
 FACT_LABELS = {
     "beta": "beta", "velocity": "Vc (m/s)", "xi_c": "xi_c", "generator": "aggregate", "grains": "grains",
-    "vg": "Vg (m/s)", "growth_xi_c": "xi_c (growth)",
+    "vg": "Vg (m/s)", "growth_xi_c": "xi_c (growth)", "max_time": "run length (T_n)", "dt_factor": "dt factor",
+    "snap_in": "snap-in", "sliding_stiffness": "sliding stiffness", "inertia": "inertia",
+    "shrinkage_law": "shrinkage", "shear_lever": "shear lever",
 }
 ENERGY_CHANNELS = (
     ("rolling_friction", "rolling friction"),
@@ -47,6 +60,7 @@ ENERGY_CHANNELS = (
     ("elastic", "elastic (stored)"),
     ("kinetic", "kinetic (translational + rotational)"),
     ("contact_formation", "contact formation (negative)"),
+    ("snap_in", "snap-in (dissipated)"),
 )
 NECK_MODES = ("rolling", "sliding", "stretching")
 MAX_PANELS = 12
@@ -63,6 +77,16 @@ def _compacted_defaults() -> dict:
     from grainsim.generators.compacted import CompactedParams
 
     return {f.name: f.default for f in attrs.fields(CompactedParams)}
+
+
+def _choice_defaults() -> dict:
+    """Each choice's default, for configs resolved before the option existed."""
+    from grainsim.config import GrainsConfig, RunConfig
+    from grainsim_jkr.model import JKRParams
+    from grainsim_sinter.model import SinterParams
+
+    objects = {"run": RunConfig(), "contacts.models.jkr": JKRParams(), "grains": GrainsConfig(), "sinter": SinterParams()}
+    return {fact: getattr(objects[key.rpartition(".")[0]], key.rpartition(".")[2]) for fact, key in CHOICES.items()}
 
 
 def run_facts(config: dict) -> dict:
@@ -87,6 +111,8 @@ def run_facts(config: dict) -> dict:
         vg = float(first.get("growth_velocity", defaults["growth_velocity"]))
         growth_xi_c = float(first.get("xi_c", defaults["xi_c"]))
     jkr = (config.get("contacts", {}).get("models") or {}).get("jkr") or {}
+    defaults = _choice_defaults()
+    choices = {fact: get_dotted(config, key, defaults[fact]) for fact, key in CHOICES.items()}
     return {
         "beta": beta,
         "velocity": block.get("velocity"),
@@ -95,6 +121,7 @@ def run_facts(config: dict) -> dict:
         "grains": first.get("grains"),
         "vg": vg,
         "growth_xi_c": growth_xi_c,
+        **choices,
     }
 
 
