@@ -14,11 +14,11 @@ as JSON with their ratios to the default:
   per step.
 
 Variants: ``snap_in: dissipated`` (the JKR laws with the normal offset: one
-more state row read per contact), and in the sintered scene
-``shear_lever: radius`` (the neck's lever slot holds 1 instead of L0 / (ri + rj):
-the same code, so the same cost). The default's steady JKR pass compiles to
-the instructions it had before the choice existed (``snap_in: motion``
-compiles no offset).
+more state row read per contact, one fewer for the break test), and in the
+sintered scene ``shear_lever: radius`` (the neck laws with the radii as
+levers: one division fewer). Both are compiled only when chosen; the
+defaults' steady loops compile to the instructions they had before the
+choices existed.
 """
 
 from __future__ import annotations

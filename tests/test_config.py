@@ -90,3 +90,26 @@ def test_sinter_at_beta_0_is_not_sintered():
 
     assert not is_sintered(grainsim.load_config({"scene": "pair", "sinter": {"beta": 0.1237}}))
     assert is_sintered(grainsim.load_config({"scene": "pair", "sinter": {"beta": 0.3}}))
+
+
+@pytest.mark.parametrize("text, key, allowed", [
+    ("contacts: {models: {jkr: {snap_in: heat}}}\n", "contacts.models.jkr.snap_in", "'motion', 'dissipated'"),
+    ("contacts: {models: {rough: {snap_in: heat}}}\n", "contacts.models.rough.snap_in", "'motion', 'dissipated'"),
+    ("grains: {inertia: cube}\n", "grains.inertia", "'sphere', 'disk'"),
+    ("sinter: {shear_lever: middle}\n", "sinter.shear_lever", "'mid_plane', 'radius'"),
+    ("sinter: {shrinkage_law: some}\n", "sinter.shrinkage_law", "'geometric', 'source', 'none'"),
+])
+def test_modelling_choices_are_validated(tmp_path, text, key, allowed):
+    """Every modelling choice (docs/physics.md, last section) names its allowed values on a typo."""
+    path = write(tmp_path, "scene: pair\n" + text)
+    with pytest.raises(ConfigError, match=f"c.yaml:2:.*{key}: .* must be one of {allowed}"):
+        grainsim.load_config(path)
+
+
+def test_modelling_choice_defaults():
+    """Defaults: the source's reading, else the behaviour before the options existed."""
+    config = grainsim.load_config({"scene": "pair", "sinter": {"beta": 0.7}})
+    jkr, sinter = config.contacts.models["jkr"], config.sinter
+    assert (jkr.snap_in, jkr.sliding_stiffness, config.grains.inertia) == ("motion", "source", "sphere")
+    assert (sinter.shrinkage_law, sinter.shear_lever) == ("source", "mid_plane")
+    assert (config.run.max_time, config.run.dt_factor) == (20000.0, 0.02)

@@ -111,8 +111,7 @@ def pack(params: SinterParams, material, scene):
     a = params.beta * radius
     springs = geometry.neck_springs(a, radius, material.E, material.G)
     e_neck = geometry.sintering_energy(params.beta, radius, material.gamma)  # pi a^2 gamma
-    radius_lever = params.shear_lever == "radius"
-    return law.params_vector(material, radius, params.beta, springs, e_neck, radius_lever), ()
+    return law.params_vector(material, radius, params.beta, springs, e_neck), ()
 
 
 def spring_periods(constants: dict[str, float], mass: float, inertia: float, lever: float) -> dict[str, float]:
@@ -143,9 +142,8 @@ def rest_distance(params: SinterParams, material, ri: float, rj: float) -> float
     return ri + rj
 
 
-SLOTS = ("L0", "a", "k_ss", "k_st", "k_sr", "E_neck", "lever")
-"""Rest length, neck radius, the three springs, pi a^2 gamma and the sliding levers per unit
-radius (L0 / (ri + rj) or 1), fixed when the neck is made."""
+SLOTS = ("L0", "a", "k_ss", "k_st", "k_sr", "E_neck")
+"""Rest length, neck radius, the three springs and pi a^2 gamma, fixed when the neck is made."""
 
 LEDGER = (
     LedgerEntry("break_sintered_rolling", doc="stored energy of necks that broke in bending (rolling)"),
@@ -160,6 +158,15 @@ ELASTIC_MODES = ("stretching", "sliding", "rolling")
 
 FUNCTIONS = {role: f"grainsim_sinter.law:{role}" for role in ("init", "force", "steady_force", "energy", "site_halfwidth")}
 
+RADIUS_LEVER_FUNCTIONS = {role: f"grainsim_sinter.law:{role}_radius" for role in ("force", "steady_force", "energy")}
+"""The laws with the grains' radii as sliding levers (``shear_lever: radius``)."""
+
+
+def compiled_functions(params: SinterParams, models, touch: int) -> dict[str, str]:
+    """The radius-lever laws for ``shear_lever: radius`` (compiled, so that the default
+    ``mid_plane`` runs the code it had before the choice existed)."""
+    return dict(RADIUS_LEVER_FUNCTIONS) if params.shear_lever == "radius" else {}
+
 MODEL = ContactModel(
     name="sinter",
     params=SinterParams,
@@ -173,5 +180,6 @@ MODEL = ContactModel(
     rest_distance=rest_distance,
     constants=sinter_constants,
     energy_bounds=energy_bounds,
+    compiled_functions=compiled_functions,
     doc="sintered neck: linear stretching, shear and bending springs, brittle break (source Section 3.1)",
 )

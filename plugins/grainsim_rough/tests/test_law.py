@@ -65,9 +65,27 @@ def test_jkr_parameters_follow_the_touch_model_unless_set():
     assert md[0][jkr_law.P_XI_C] == 30e-10 and md[0][jkr_law.P_KT_FACTOR] == 0.5
 
 
+def test_snap_in_follows_the_touch_model_unless_set():
+    """The rough contact compiles and packs the snap-in choice of the scene's JKR touch model,
+    or its own when set (the laws with the normal offset only for 'dissipated')."""
+    def compiled(rough, touch):
+        models = [(JKR, touch), (MODEL, rough)]
+        record = MODEL.compiled_for(rough, models, 0)
+        flag = new_md(rough, _Scene(models=models))[0][jkr_law.P_SNAP_DISSIPATED]
+        return record.functions["steady_force"], record.functions["force"], record.functions["energy"], flag
+
+    dissipated = tuple(f"grainsim_jkr.law:{role}_dissipated" for role in ("steady_force", "force", "energy"))
+    plain = tuple(f"grainsim_jkr.law:{role}" for role in ("steady_force", "force", "energy"))
+    assert compiled(RoughParams(), JKRParams(snap_in="dissipated")) == (*dissipated, 1.0)
+    assert compiled(RoughParams(), JKRParams()) == (*plain, 0.0)
+    assert compiled(RoughParams(snap_in="motion"), JKRParams(snap_in="dissipated")) == (*plain, 0.0)
+    assert compiled(RoughParams(snap_in="dissipated"), JKRParams()) == (*dissipated, 1.0)
+    assert MODEL.compiled_for(RoughParams(), [(JKR, JKRParams()), (MODEL, RoughParams())], 0) is MODEL
+
+
 def test_params_validation():
     for bad in (dict(f=0.0), dict(f=1.5), dict(max_sites=0), dict(max_sites=2.0), dict(xi_c=-1.0),
-                dict(sliding_stiffness="rough")):
+                dict(sliding_stiffness="rough"), dict(snap_in="heat")):
         with pytest.raises(ValueError):
             RoughParams(**bad)
 

@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 
+from grainsim.contact import kernel_models
 from grainsim.kernel.codegen import kernel_source
 from grainsim.material import Material
 from grainsim.simulation import Scene, Simulation
@@ -95,6 +96,16 @@ def test_broken_neck_leaves_sites_and_the_new_contact_is_rough():
     rough_ledger = dict(zip((e.name for e in ROUGH.ledger), sim.mdata[rough_id][1]))
     jkr_ledger = dict(zip((e.name for e in JKR.ledger), sim.mdata[0][1]))
     assert rough_ledger["contacts_formed"] == 1 and jkr_ledger["contacts_formed"] == 0
+
+
+def test_snap_in_motion_compiles_no_offset_law():
+    """Only 'dissipated' puts the offset laws into the kernel (for JKR and the rough contact alike)."""
+    def source(snap_in):
+        models = [(JKR, JKRParams(snap_in=snap_in)), (ROUGH, RoughParams()), (SINTER, SinterParams())]
+        return kernel_source(kernel_models(models, 0), 0)
+
+    assert "_dissipated" not in source("motion")
+    assert source("dissipated").count("import steady_force_dissipated") == 2
 
 
 def test_without_rough_the_new_contact_is_jkr_and_no_site_exists():

@@ -1,6 +1,7 @@
 """The neck's modelling choices: the shear lever arm (``shear_lever``) and no shrinkage
 (``shrinkage_law: none``), against closed forms (docs/physics.md)."""
 
+import importlib
 import math
 
 import numpy as np
@@ -25,6 +26,12 @@ class _Scene:
     reference_radius = R0
 
 
+def law_of(params, role):
+    """The jitted function of ``role`` that the kernel compiles for ``params``."""
+    module, _, name = MODEL.compiled_for(params, [(MODEL, params)], 0).functions[role].partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
 def new_neck(params, ri, rj):
     """Data tuple and state row of one neck made at rest, 2 R0 apart."""
     vec, _ = pack(params, MAT, _Scene())
@@ -42,7 +49,7 @@ def slide_after_translation(params, ri, rj, shift):
     # Grain 1 at the origin, grain 2 at (L0, shift): nc from 2 to 1; pointers as made (-x on 2, +x on 1).
     ncx, ncy = -L_REST / dist, -shift / dist
     md[2][:] = 0.0
-    law.energy(md, cs, 0, ri, rj, dist, ncx, ncy, 1.0, 0.0, -1.0, 0.0)
+    law_of(params, "energy")(md, cs, 0, ri, rj, dist, ncx, ncy, 1.0, 0.0, -1.0, 0.0)
     k_st = sinter_constants(params, MAT, R0)["k_st"]
     return math.sqrt(2.0 * md[2][law.E_SLIDING] / k_st), dist
 
@@ -72,11 +79,13 @@ def test_radius_lever_breaks_in_shear_later_by_r0_over_r_shrunk():
     rp = c["R_shrunk"]
     found = {}
     for lever in ("mid_plane", "radius"):
-        md, cs = new_neck(SinterParams(shear_lever=lever), rp, rp)
+        params = SinterParams(shear_lever=lever)
+        md, cs = new_neck(params, rp, rp)
+        force = law_of(params, "force")
         for x in np.linspace(0.9, 1.2, 3001):
             shift = x * c["u_st_c"]
             dist = math.hypot(L_REST, shift)
-            *_, broken = law.force(md, cs, 0, rp, rp, dist, -L_REST / dist, -shift / dist, 1.0, 0.0, -1.0, 0.0)
+            *_, broken = force(md, cs, 0, rp, rp, dist, -L_REST / dist, -shift / dist, 1.0, 0.0, -1.0, 0.0)
             if broken:
                 found[lever] = (x, dist)
                 break
