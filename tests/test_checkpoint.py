@@ -44,7 +44,7 @@ def test_resume_after_sigkill_is_bit_identical(tmp_path):
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
     )
     deadline = time.monotonic() + 120
-    while not (killed / "checkpoint.pkl").exists():
+    while not (killed / "checkpoint.npz").exists():
         assert proc.poll() is None, proc.stderr.read().decode()
         assert time.monotonic() < deadline
         time.sleep(0.005)
@@ -64,5 +64,5 @@ def test_resume_after_sigkill_is_bit_identical(tmp_path):
 
 
 def test_resume_without_checkpoint_is_a_clear_error(tmp_path):
-    with pytest.raises(ValueError, match="no checkpoint.pkl"):
+    with pytest.raises(ValueError, match="no checkpoint.npz"):
         resume(tmp_path)

@@ -21,9 +21,13 @@ from grainsim_jkr import model as jkr
 from grainsim_rough import law
 
 
+MAX_SITES = 64
+"""Largest max_sites accepted: a grain has at most 6 necks in 2D, and the site table is N x max_sites."""
+
+
 def _max_sites(instance, attribute, value):
-    if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
-        raise ValueError(f"{attribute.name} must be an integer >= 1, got {value!r}")
+    if not (isinstance(value, int) and not isinstance(value, bool) and 1 <= value <= MAX_SITES):
+        raise ValueError(f"{attribute.name} must be an integer in 1..{MAX_SITES}, got {value!r}")
 
 
 def _optional(validator):
@@ -87,6 +91,17 @@ def pack(params: RoughParams, material, scene):
     return vec, (np.zeros((n, params.max_sites, 2)), np.zeros(n, dtype=np.int64))
 
 
+def check_extras(params: RoughParams, extras) -> list[str]:
+    """Site arrays read back from a checkpoint: each grain's site count within its table, angles finite."""
+    sites, nsites = extras
+    problems = []
+    if nsites.size and (nsites.min() < 0 or nsites.max() > params.max_sites):
+        problems.append(f"site counts out of range 0..{params.max_sites}")
+    if not np.all(np.isfinite(sites)):
+        problems.append("non-finite site angles")
+    return problems
+
+
 def rough_constants(params: RoughParams, material, radius: float) -> dict[str, float]:
     """JKR quantities of a contact between two equal grains rough on both sides (R* = f R / 2)."""
     out = jkr.jkr_constants(jkr_params(params), material, radius, rstar=params.f * radius / 2.0)
@@ -135,5 +150,6 @@ MODEL = ContactModel(
     periods=periods,
     rest_distance=rest_distance,
     constants=rough_constants,
+    check_extras=check_extras,
     doc="JKR contact with adhesion through the asperity radius f R on broken-neck sites (SPEC section 4)",
 )

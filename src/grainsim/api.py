@@ -1,28 +1,30 @@
-"""Running a config: scene, time step, chunks of steps, observers, checkpoints, result files."""
+"""Running a config: scene, time step, chunks of steps, observers, result files.
+
+Checkpoints are written and verified by :mod:`grainsim.checkpoint`, results
+directories made, locked and kept apart by :mod:`grainsim.outdir`.
+"""
 
 from __future__ import annotations
 
 import math
-import pickle
 import time
 from pathlib import Path
 
 import attrs
 import numpy as np
 
-from grainsim import __version__
+from grainsim import __version__, checkpoint
+from grainsim.checkpoint import CHECKPOINT, CRASH, OLD_CHECKPOINTS
+from grainsim.errors import ResumeError, UsageError
 from grainsim.io import atomic_output, atomic_write_text, write_json
 from grainsim.observers import RunContext
+from grainsim.outdir import RESOLVED, claim, ensure_directory, locked
 from grainsim.progress import RunProgress
 from grainsim.registry import registry
 from grainsim.kernel import warmup
 from grainsim.scenes import SCENES, scene_models
 from grainsim.simulation import Simulation, SimulationError
 from grainsim.timestep import choose_time_step, time_unit
-
-CHECKPOINT = "checkpoint.pkl"
-CRASH = "crash_checkpoint.pkl"
-CHECKPOINT_FORMAT = 2
 
 
 @attrs.define(eq=False)
@@ -163,40 +165,41 @@ class Run:
             exc.args = (f"{exc.args[0]}; last good state saved to {self.out / CRASH} (replay: grainsim run --resume)",)
 
     def write_checkpoint(self, name: str, snapshot) -> None:
-        """Everything needed to continue bit-identically, written atomically."""
+        """Everything needed to continue bit-identically (:mod:`grainsim.checkpoint`), written atomically."""
         if self.out is None:
             return
         state, values, extras = snapshot
-        data = {
-            "format": CHECKPOINT_FORMAT,
-            "grainsim_version": __version__,
-            "state": {f.name: getattr(state, f.name) for f in attrs.fields(type(state))},
-            "ledger": values,
-            "reference_energy": self.sim.ledger.reference_energy,
-            "initial_kinetic": self.sim.ledger.initial_kinetic,
-            "extras": extras,
-            "observers": self.observers,
-            "energy_scale": self.energy_scale,
-            "wall_seconds": self.wall_before + time.perf_counter() - self.wall0,
-            "phase_seconds": self.clock.seconds,
-        }
-        with atomic_output(self.out / name) as stream:
-            pickle.dump(data, stream, protocol=pickle.HIGHEST_PROTOCOL)
+        record = checkpoint.RunRecord(
+            state=state,
+            ledger=values,
+            extras=extras,
+            reference_energy=self.sim.ledger.reference_energy,
+            initial_kinetic=self.sim.ledger.initial_kinetic,
+            energy_scale=self.energy_scale,
+            wall_seconds=self.wall_before + time.perf_counter() - self.wall0,
+            phase_seconds=self.clock.seconds,
+            observers={name: obs.state() for name, obs in zip(self.config.observers, self.observers)},
+        )
+        checkpoint.write(self.out / name, record, self.config.digest())
 
     def restore(self, path: Path) -> None:
-        """Continue from a checkpoint written by :meth:`write_checkpoint`."""
-        with open(path, "rb") as stream:
-            data = pickle.load(stream)
-        if data.get("format") != CHECKPOINT_FORMAT:
-            raise ValueError(f"{path}: not a grainsim checkpoint of format {CHECKPOINT_FORMAT}")
-        state = type(self.sim.state)(**data["state"])
-        self.sim.restore_snapshot((state, data["ledger"], data["extras"]))
-        self.sim.ledger.reference_energy = data["reference_energy"]
-        self.sim.ledger.initial_kinetic = data["initial_kinetic"]
-        self.observers = data["observers"]
-        self.energy_scale = data["energy_scale"]
-        self.wall_before = data["wall_seconds"]
-        self.clock.seconds = dict(data["phase_seconds"])
+        """Continue from a checkpoint written by :meth:`write_checkpoint`, verified first."""
+        record = checkpoint.read(path, self.config.digest(), self.sim)
+        if set(record.observers) != set(self.config.observers):
+            raise ResumeError(f"{path}: holds the observers {sorted(record.observers)}, the config names "
+                              f"{sorted(self.config.observers)}")
+        self.sim.restore_snapshot((record.state, record.ledger, record.extras))
+        self.sim.ledger.reference_energy = record.reference_energy
+        self.sim.ledger.initial_kinetic = record.initial_kinetic
+        self.context.initial_kinetic = record.initial_kinetic
+        for name, obs in zip(self.config.observers, self.observers):
+            try:
+                obs.restore(record.observers[name], self.sim, self.context)
+            except (ValueError, TypeError, KeyError, IndexError, OSError) as exc:
+                raise ResumeError(f"{path}: the state of observer {name!r} cannot be restored: {exc}") from None
+        self.energy_scale = record.energy_scale
+        self.wall_before = record.wall_seconds
+        self.clock.seconds = dict(record.phase_seconds)
 
     def finish(self) -> Result:
         sim = self.sim
@@ -218,35 +221,60 @@ class Run:
         return Result(summary=summary, simulation=sim, config=self.config, out=self.out)
 
 
-def run(config, out=None, progress: bool = False, checkpoint_every: float | None = None) -> Result:
+def run(config, out=None, progress: bool = False, checkpoint_every: float | None = None,
+        overwrite: bool = False) -> Result:
     """Run ``config`` to its end; writes summary.json, final_state.npz and
-    config.resolved.yaml into ``out``. ``checkpoint_every`` (t_c) writes
-    ``out/checkpoint.pkl`` that often, for :func:`resume`."""
-    out = Path(out) if out is not None else None
-    if checkpoint_every is not None and out is None:
-        raise ValueError("checkpoints need an output directory")
-    if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / "config.resolved.yaml", config.to_yaml())
-    job = Run(config, out)
-    job.loop(progress, _checkpoint_steps(job, checkpoint_every))
-    return job.finish()
+    config.resolved.yaml into ``out``. ``checkpoint_every`` (time units)
+    writes ``out/checkpoint.npz`` that often, for :func:`resume`. ``out`` is
+    locked while the run writes it, and may hold only this config's results
+    unless ``overwrite`` (see :mod:`grainsim.outdir`)."""
+    _check_checkpoint_every(config, checkpoint_every)
+    if out is None:
+        if checkpoint_every is not None:
+            raise UsageError("checkpoints need an output directory")
+        job = Run(config, None)
+        job.loop(progress, None)
+        return job.finish()
+    out = ensure_directory(Path(out))
+    with locked(out):
+        claim(out, config, overwrite)
+        atomic_write_text(out / RESOLVED, config.to_yaml())
+        job = Run(config, out)
+        job.loop(progress, _checkpoint_steps(job, checkpoint_every))
+        return job.finish()
 
 
 def resume(out, progress: bool = False, checkpoint_every: float | None = None) -> Result:
-    """Continue the run whose results directory is ``out`` from its last checkpoint."""
+    """Continue the run whose results directory is ``out`` from its last checkpoint
+    (ResumeError when there is none it can verify, see :mod:`grainsim.checkpoint`)."""
     from grainsim.config import load_config
 
     out = Path(out)
-    path = out / CHECKPOINT
-    if not path.exists():
-        path = out / CRASH
-    if not path.exists():
-        raise ValueError(f"{out}: no {CHECKPOINT} (run with --checkpoint-every) or {CRASH} to resume from")
-    job = Run(load_config(out / "config.resolved.yaml"), out)
-    job.restore(path)
-    job.loop(progress, _checkpoint_steps(job, checkpoint_every))
-    return job.finish()
+    if not out.is_dir():
+        raise ResumeError(f"{out}: no such run directory; expected the results directory of a checkpointed run")
+    path = next((out / name for name in (CHECKPOINT, CRASH) if (out / name).exists()), None)
+    if path is None:
+        old = [name for name in OLD_CHECKPOINTS if (out / name).exists()]
+        if old:
+            raise ResumeError(
+                f"{out / old[0]}: a checkpoint of an older grainsim (format 2 or before, a pickle); pickles are "
+                f"never loaded, since loading one can run code. Rerun the config ({out / RESOLVED})"
+            )
+        raise ResumeError(f"{out}: no {CHECKPOINT} (run with --checkpoint-every) or {CRASH} to resume from")
+    with locked(out):
+        config = load_config(out / RESOLVED)
+        _check_checkpoint_every(config, checkpoint_every)
+        job = Run(config, out)
+        job.restore(path)
+        job.loop(progress, _checkpoint_steps(job, checkpoint_every))
+        return job.finish()
+
+
+def _check_checkpoint_every(config, every: float | None) -> None:
+    if every is not None and not (math.isfinite(every) and 0 < every <= config.run.max_time):
+        raise UsageError(
+            f"--checkpoint-every must be a time above 0 and at most run.max_time = {config.run.max_time:g}, got {every!r}"
+        )
 
 
 def _checkpoint_steps(job: Run, every: float | None) -> int | None:

@@ -1,16 +1,28 @@
-"""The ``grainsim`` command line: run, plugins, constants, aggregate."""
+"""The ``grainsim`` command line: run, plugins, constants, aggregate, sweep.
+
+Errors are reported in one place, :func:`main`, as one line on stderr:
+a :class:`grainsim.errors.UserError` (config, input file, output location,
+resume, usage) or another ``ValueError`` (a library function refusing an
+argument) exits with status 2; a run that fails
+(:class:`grainsim.simulation.SimulationError`, with where its last good
+state was saved) or anything unforeseen (a bug: ``internal error``) with 1;
+an interrupt with 130. ``GRAINSIM_DEBUG=1`` prints the traceback as well.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+import traceback
 from pathlib import Path
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
-from grainsim.configtools import ConfigError
+from grainsim.errors import UsageError, UserError
 from grainsim.simulation import SimulationError
 
 console = Console(stderr=True)
@@ -23,14 +35,20 @@ def _cmd_run(args) -> int:
     if args.resume:
         from grainsim.api import resume
 
+        given = [flag for flag, value in (("CONFIG", args.config), ("--out", args.out), ("--set", args.set),
+                                          ("--overwrite", args.overwrite)) if value]
+        if given:
+            raise UsageError(f"--resume DIR continues the run in DIR with its own config; it takes no {', '.join(given)}")
+
         out = Path(args.resume)
         result = resume(out, progress=not args.quiet, checkpoint_every=args.checkpoint_every)
     else:
         if args.config is None:
-            raise ValueError("grainsim run needs a CONFIG file (or --resume DIR)")
+            raise UsageError("grainsim run needs a CONFIG file (or --resume DIR)")
         config = load_config(args.config, overrides=args.set)
         out = Path(args.out or config.output.directory or Path("runs") / Path(args.config).stem)
-        result = run(config, out=out, progress=not args.quiet, checkpoint_every=args.checkpoint_every)
+        result = run(config, out=out, progress=not args.quiet, checkpoint_every=args.checkpoint_every,
+                     overwrite=args.overwrite)
     s = result.summary
     console.print(
         f"[green]done[/]: {s['steps']} steps of {s['dt_s']:.3g} s ({s['simulated_time_tc']:.0f} t_c) "
@@ -88,6 +106,8 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--checkpoint-every", type=float, metavar="T", help="write a checkpoint every T t_c")
     r.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its last checkpoint")
     r.add_argument("--out", help="results directory (default runs/<config name>)")
+    r.add_argument("--overwrite", action="store_true",
+                   help="replace the results of another config in the results directory (docs/outputs.md)")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config key")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_cmd_run)
@@ -109,19 +129,35 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+def _report(kind: str, message: str, status: int) -> int:
+    if os.environ.get("GRAINSIM_DEBUG", "") not in ("", "0"):
+        traceback.print_exc()
+    # Escaped: a message quotes user input, which may look like rich markup ('[/x]').
+    console.print(f"[red]{kind}[/]: {escape(message)}", highlight=False, soft_wrap=True)
+    return status
+
+
 def main(argv=None) -> int:
+    """Run the command line; returns the exit status (module docstring)."""
     args = parser().parse_args(argv)
     try:
         return args.func(args)
-    except ConfigError as exc:
-        console.print(f"[red]config error[/]: {exc}", highlight=False, soft_wrap=True)
-        return 2
-    except (ValueError, KeyError) as exc:
-        console.print(f"[red]error[/]: {exc}", highlight=False, soft_wrap=True)
-        return 2
+    except UserError as exc:
+        return _report(exc.kind, str(exc), 2)
     except SimulationError as exc:
-        console.print(f"[red]simulation stopped[/]: {exc}", highlight=False, soft_wrap=True)
-        return 3
+        return _report("simulation stopped", str(exc), 1)
+    except ValueError as exc:
+        return _report("error", str(exc), 2)
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        return _report("file error", f"{where}{exc.strerror or exc}", 2)
+    except KeyboardInterrupt:
+        return _report("interrupted", "stopped by the user", 130)
+    except MemoryError:
+        return _report("out of memory", "the machine has not enough memory for this; try a smaller case", 1)
+    except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback on request
+        return _report("internal error", f"{type(exc).__name__}: {exc} (a bug in grainsim; GRAINSIM_DEBUG=1 shows "
+                       "the traceback, please report it)", 1)
 
 
 if __name__ == "__main__":

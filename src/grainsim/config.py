@@ -7,6 +7,8 @@ is compiled or run.
 
 from __future__ import annotations
 
+import hashlib
+import json
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +18,7 @@ import yaml
 from grainsim.configtools import ConfigError, Marks, apply_override, build, read_yaml, suggest, unstructure
 from grainsim.material import Material
 from grainsim.registry import registry
-from grainsim.validators import positive
+from grainsim.validators import check_seed, greater_than, optional, positive
 
 
 @attrs.frozen
@@ -44,11 +46,14 @@ class RunConfig:
     dt_factor: float = attrs.field(default=0.02, validator=positive)
     """Time step as a fraction C of the shortest spring period in the scene; 1/50, the
     cheapest C whose outcome error stays below the seed-to-seed spread (docs/accuracy.md)."""
-    dt: float | None = None
+    dt: float | None = attrs.field(default=None, validator=optional(positive))
     """Explicit time step (s); overrides dt_factor when set."""
+    allow_unstable_dt: bool = False
+    """Run even when dt is at or above the stability limit T/pi of the stiffest spring
+    (an error otherwise: velocity Verlet blows up there)."""
     max_time: float = attrs.field(default=20000.0, validator=positive)
     """Longest run, in time units t_c (the source runs up to 20 000)."""
-    max_steps: int | None = None
+    max_steps: int | None = attrs.field(default=None, validator=optional(positive))
     """Cap on the number of steps (overrides max_time when smaller)."""
     skin: float = attrs.field(default=0.2, validator=positive)
     """Neighbour-list skin in units of R."""
@@ -57,7 +62,7 @@ class RunConfig:
     max_overlap: float = attrs.field(default=0.05, validator=positive)
     """Largest overlap r_i + r_j - d between grains accepted in the input, in R
     (a JKR contact at rest overlaps by delta_0 = 0.010 R)."""
-    energy_guard: float = attrs.field(default=10.0, validator=positive)
+    energy_guard: float = attrs.field(default=10.0, validator=greater_than(1.0))
     """Stop when the kinetic energy exceeds this many times what entered the scene
     (initial kinetic + elastic energy + energy released by contact formation)."""
 
@@ -109,6 +114,15 @@ class Config:
     def to_yaml(self) -> str:
         return yaml.safe_dump(self.to_dict(), sort_keys=False)
 
+    def digest(self) -> str:
+        """SHA-256 of the resolved config: equal digests, the same run (checkpoints, output directories)."""
+        return config_digest(self.to_dict())
+
+
+def config_digest(data: dict) -> str:
+    """SHA-256 of a resolved config's plain data (:meth:`Config.to_dict`, or a config.resolved.yaml read back)."""
+    return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":"), default=str).encode()).hexdigest()
+
 
 TOP_LEVEL = ("seed", "material", "grains", "contacts", "sinter", "scene", "run", "observers", "output")
 
@@ -130,6 +144,7 @@ def load_config(source, overrides=None) -> Config:
     Raises :class:`grainsim.configtools.ConfigError` naming the file, key path,
     line and column on any problem.
     """
+    from grainsim.checks import check_config
     from grainsim.scenes import SCENES
 
     if isinstance(source, (str, Path)):
@@ -164,6 +179,11 @@ def load_config(source, overrides=None) -> Config:
 
     observers_raw = data.get("observers") or {}
     if isinstance(observers_raw, list):
+        for i, name in enumerate(observers_raw):
+            if not isinstance(name, str):
+                raise marks.error(("observers", i), f"expected the name of an observer, got {name!r}")
+            if observers_raw.index(name) != i:
+                raise marks.error(("observers", i), f"observer {name!r} is named twice")
         observers_raw = {name: {} for name in observers_raw}
     if not isinstance(observers_raw, dict):
         raise marks.error(("observers",), "expected a list of observer names or a mapping name -> parameters")
@@ -173,9 +193,11 @@ def load_config(source, overrides=None) -> Config:
 
     scene_params = build(SCENES[scene].params, data.get(scene), (scene,), marks)
     seed = data.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise marks.error(("seed",), f"expected a non-negative integer, got {seed!r}")
-    return Config(
+    try:
+        check_seed(seed)
+    except ValueError as exc:
+        raise marks.error(("seed",), str(exc)) from None
+    config = Config(
         source=name,
         seed=seed,
         material=build(Material, data.get("material"), ("material",), marks),
@@ -189,6 +211,8 @@ def load_config(source, overrides=None) -> Config:
         observers=observers,
         output=build(OutputConfig, data.get("output"), ("output",), marks),
     )
+    check_config(config, marks)
+    return config
 
 
 __all__ = ["Config", "ConfigError", "load_config"]

@@ -1,8 +1,9 @@
 """YAML to validated attrs objects, with errors that point into the file.
 
-Generic machinery only; the schema itself is in :mod:`grainsim.config`.
-Every error names the file, the key path, the line and column, and what was
-expected; an unknown key or plugin name suggests the closest valid ones.
+Generic machinery only; the schema itself is in :mod:`grainsim.config`, the
+bounded reading of YAML in :mod:`grainsim.yamlfile`. Every error names the
+file, the key path, the line and column, and what was expected; an unknown
+key or plugin name suggests the closest valid ones.
 """
 
 from __future__ import annotations
@@ -15,79 +16,9 @@ import typing
 from pathlib import Path
 
 import attrs
-import yaml
 
-
-class ConfigError(ValueError):
-    """A config that cannot be used, with where and why."""
-
-    def __init__(self, message: str, source: str = "<config>", path: tuple = (), mark=None):
-        self.source, self.path, self.mark, self.message = source, path, mark, message
-        where = source
-        if mark is not None:
-            where += f":{mark[0]}:{mark[1]}"
-        key = ".".join(map(str, path)) or "(top level)"
-        super().__init__(f"{where}: {key}: {message}")
-
-
-class Marks:
-    """Line and column (1-based) of every key path in a YAML document."""
-
-    def __init__(self, source: str, table: dict | None = None):
-        self.source = source
-        self.table = table or {}
-
-    @classmethod
-    def of_text(cls, text: str, source: str) -> "Marks":
-        table: dict[tuple, tuple[int, int]] = {}
-
-        def walk(node, path):
-            if isinstance(node, yaml.MappingNode):
-                for key, value in node.value:
-                    sub = path + (key.value,)
-                    table[sub] = (key.start_mark.line + 1, key.start_mark.column + 1)
-                    walk(value, sub)
-            elif isinstance(node, yaml.SequenceNode):
-                for i, value in enumerate(node.value):
-                    table[path + (i,)] = (value.start_mark.line + 1, value.start_mark.column + 1)
-                    walk(value, path + (i,))
-
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-        if root is not None:
-            walk(root, ())
-        return cls(source, table)
-
-    def at(self, path: tuple):
-        """The mark of ``path``, or of its closest marked ancestor."""
-        while path:
-            if path in self.table:
-                return self.table[path]
-            path = path[:-1]
-        return None
-
-    def error(self, path: tuple, message: str) -> ConfigError:
-        return ConfigError(message, self.source, path, self.at(path))
-
-
-def read_yaml(path: str | Path) -> tuple[dict, Marks]:
-    """Parse a YAML file with the safe loader; a syntax error becomes a ConfigError."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ConfigError(f"cannot read the file ({exc.strerror})", str(path)) from None
-    try:
-        data = yaml.safe_load(text)
-        marks = Marks.of_text(text, str(path))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = (mark.line + 1, mark.column + 1) if mark else None
-        raise ConfigError(f"not valid YAML: {getattr(exc, 'problem', exc)}", str(path), (), where) from None
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ConfigError("the document must be a mapping of keys to values", str(path), (), (1, 1))
-    return data, marks
+from grainsim.errors import ConfigError
+from grainsim.yamlfile import Marks, parse_value, read_yaml
 
 
 def apply_override(data: dict, assignment: str) -> tuple:
@@ -95,11 +26,10 @@ def apply_override(data: dict, assignment: str) -> tuple:
     key, sep, raw = assignment.partition("=")
     if not sep or not key.strip():
         raise ConfigError(f"an override must look like dotted.key=value, got {assignment!r}", "--set")
-    path = tuple(part for part in key.strip().split("."))
-    try:
-        value = yaml.safe_load(raw)
-    except yaml.YAMLError:
-        value = raw
+    path = tuple(part.strip() for part in key.strip().split("."))
+    if not all(path):
+        raise ConfigError(f"{key.strip()!r} is not a dotted key (an empty part)", "--set")
+    value = parse_value(raw, f"--set {key.strip()}")
     node = data
     for depth, part in enumerate(path[:-1]):
         child = node.get(part)
@@ -110,6 +40,16 @@ def apply_override(data: dict, assignment: str) -> tuple:
         node = child
     node[path[-1]] = value
     return path
+
+
+INT_LIMIT = 2**63
+"""Integers must fit the 64-bit integers of numpy, numba and the sweep store."""
+
+
+def _show(value) -> str:
+    """A value for a message, cut short when long."""
+    text = repr(value)
+    return text if len(text) <= 80 else text[:60] + f"... ({len(text)} characters)"
 
 
 def suggest(name: str, known) -> str:
@@ -138,51 +78,53 @@ def convert(tp, value, path: tuple, marks: Marks):
         args = typing.get_args(tp)
         if value is None and type(None) in args:
             return None
-        errors = []
         for arg in args:
             if arg is type(None):
                 continue
             try:
                 return convert(arg, value, path, marks)
-            except ConfigError as exc:
-                errors.append(exc)
-        raise marks.error(path, f"expected {describe(tp)}, got {value!r}")
+            except ConfigError:
+                pass
+        raise marks.error(path, f"expected {describe(tp)}, got {_show(value)}")
     if attrs.has(tp):
         return build(tp, value, path, marks)
     if origin in (list, tuple):
         (item,) = typing.get_args(tp)[:1] or (object,)
         if not isinstance(value, list):
-            raise marks.error(path, f"expected a list, got {value!r}")
+            raise marks.error(path, f"expected a list, got {_show(value)}")
         items = [convert(item, v, path + (i,), marks) for i, v in enumerate(value)]
         return tuple(items) if origin is tuple else items
     if origin is dict:
         if not isinstance(value, dict):
-            raise marks.error(path, f"expected a mapping, got {value!r}")
+            raise marks.error(path, f"expected a mapping, got {_show(value)}")
         return dict(value)
     if tp is float:
-        if isinstance(value, bool):
-            raise marks.error(path, f"expected a number, got {value!r}")
-        if isinstance(value, str):
-            try:
-                value = float(value)
-            except ValueError:
-                raise marks.error(path, f"expected a number, got {value!r}") from None
-        if not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise marks.error(path, f"expected a finite number, got {value!r}")
-        return float(value)
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            raise marks.error(path, f"expected a number, got {_show(value)}")
+        try:
+            number = float(value)
+        except ValueError:
+            raise marks.error(path, f"expected a number, got {_show(value)}") from None
+        except OverflowError:
+            raise marks.error(path, f"expected a finite number, got {_show(value)}") from None
+        if not math.isfinite(number):
+            raise marks.error(path, f"expected a finite number, got {_show(value)}")
+        return number
     if tp is int:
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
         if isinstance(value, bool) or not isinstance(value, int):
-            if isinstance(value, float) and value.is_integer():
-                return int(value)
-            raise marks.error(path, f"expected an integer, got {value!r}")
+            raise marks.error(path, f"expected an integer, got {_show(value)}")
+        if not -INT_LIMIT <= value < INT_LIMIT:
+            raise marks.error(path, f"expected an integer of at most 63 bits (|n| < 2^63), got {_show(value)}")
         return value
     if tp is bool:
         if not isinstance(value, bool):
-            raise marks.error(path, f"expected true or false, got {value!r}")
+            raise marks.error(path, f"expected true or false, got {_show(value)}")
         return value
     if tp is str:
         if not isinstance(value, str):
-            raise marks.error(path, f"expected a string, got {value!r}")
+            raise marks.error(path, f"expected a string, got {_show(value)}")
         return value
     return value
 
@@ -198,7 +140,7 @@ def build(cls, data, path: tuple, marks: Marks):
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise marks.error(path, f"expected a mapping of {cls.__name__} settings, got {data!r}")
+        raise marks.error(path, f"expected a mapping of {cls.__name__} settings, got {_show(data)}")
     fields = attrs.fields_dict(cls)
     hints = _type_hints(cls)
     for key in data:

@@ -120,6 +120,11 @@ class ContactModel:
     """``constants(params, material, radius) -> {name: value}`` for ``grainsim constants``."""
     steady_slot: str | None = None
     """The slot whose new value ``steady_force`` returns (None: it changes none)."""
+    check_extras: Callable[..., list[str]] | None = None
+    """``check_extras(params, extras) -> [problem, ...]`` for extra arrays read back from a
+    checkpoint (shapes and types are checked already): the values the jitted code relies on,
+    such as counts that index other arrays. Required of a model with integer extra arrays:
+    the kernel does not check bounds, so a checkpoint of such a model is refused without it."""
     doc: str = ""
 
     def __attrs_post_init__(self):

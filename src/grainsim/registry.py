@@ -8,15 +8,16 @@ import functools
 import pluggy
 
 from grainsim import hookspecs
+from grainsim.errors import UserError
 
 ENTRY_POINT_GROUP = "grainsim"
 
 
-class UnknownPluginError(KeyError):
-    """A config named a plugin that no installed package registers."""
+class UnknownPluginError(UserError, KeyError):
+    """A config or command named a plugin that no installed package registers."""
 
     def __init__(self, kind: str, name: str, known: list[str]):
-        self.kind, self.name, self.known = kind, name, known
+        self.plugin_kind, self.name, self.known = kind, name, known
         close = difflib.get_close_matches(name, known, n=3, cutoff=0.5)
         hint = f"; did you mean {' or '.join(map(repr, close))}?" if close else ""
         super().__init__(f"unknown {kind} {name!r}{hint} (registered: {', '.join(sorted(known)) or 'none'})")

@@ -10,7 +10,12 @@ import numpy as np
 
 from grainsim.registry import registry
 from grainsim.simulation import Scene
-from grainsim.validators import non_negative, positive
+from grainsim.validators import FieldError, at_most, non_negative, optional, positive
+
+MAX_DISTANCE_R = 1.0e6
+"""Largest distance a config may set, in R (separations, gaps, offsets; aggregates span ~100 R):
+beyond, cell indices of the neighbour search would leave 64-bit integers."""
+_DISTANCE = attrs.validators.and_(non_negative, at_most(MAX_DISTANCE_R))
 
 
 @attrs.frozen
@@ -24,6 +29,9 @@ class SceneKind:
     resolve: Callable | None = None
     """``resolve(params, marks, path) -> extra`` validation of plugin names at load time,
     kept as ``config.scene_resolved``."""
+    grains: Callable | None = None
+    """``grains(config) -> int | None``: how many grains the scene will have, known before it
+    is built (None: cannot say), for the memory check of :mod:`grainsim.checks`."""
     doc: str = ""
 
 
@@ -77,7 +85,7 @@ def shrunk_radius(config, models, bond) -> float:
 class PairParams:
     """Two grains on the x axis: the smallest scene, for tests and checks."""
 
-    separation: float | None = attrs.field(default=None)
+    separation: float | None = attrs.field(default=None, validator=optional(attrs.validators.and_(positive, _DISTANCE)))
     """Centre distance in units of R; default: rest distance of the initial contact."""
     velocity: float = 0.0
     """Relative speed along x (m/s), > 0 approaching."""
@@ -87,8 +95,12 @@ class PairParams:
     """R2 / R1."""
     spin: float = 0.0
     """Initial angular velocity of grain 2 (rad/s)."""
-    offset: float = attrs.field(default=0.0, validator=non_negative)
+    offset: float = attrs.field(default=0.0, validator=_DISTANCE)
     """Impact parameter (y offset of grain 2) in units of R."""
+
+    def __attrs_post_init__(self):
+        if self.separation is not None and self.offset > self.separation:
+            raise ValueError(f"offset ({self.offset:g} R) must not exceed separation ({self.separation:g} R)")
 
 
 def build_pair(config) -> Scene:
@@ -137,9 +149,9 @@ class CollisionParams:
 
     velocity: float = attrs.field(default=10.0, validator=positive)
     """Relative speed Vc (m/s); each aggregate moves at Vc/2 in the centre-of-mass frame (equal masses)."""
-    impact_parameter: float = attrs.field(default=0.0, validator=non_negative)
+    impact_parameter: float = attrs.field(default=0.0, validator=_DISTANCE)
     """Offset of the second aggregate along y, in units of R."""
-    gap: float = attrs.field(default=0.5, validator=non_negative)
+    gap: float = attrs.field(default=0.5, validator=_DISTANCE)
     """Surface gap along x between the two aggregates' extents at the start, in units of R."""
     orientation: str = attrs.field(default="random", validator=attrs.validators.in_(("random", "fixed")))
     """'random': each aggregate is turned by a seeded random angle; 'fixed': as generated."""
@@ -270,9 +282,24 @@ def build_collision(config) -> Scene:
     )
 
 
+def collision_grains(config) -> int | None:
+    """Grains of the two aggregates as their generators announce them (None if one cannot say)."""
+    specs = config.scene_resolved
+    counts = []
+    for k, (generator, params) in enumerate(specs):
+        if generator.grains is None:
+            return None
+        try:
+            counts.append(int(generator.grains(params)))
+        except FieldError as exc:
+            raise FieldError(("aggregates", k) + exc.path, str(exc)) from None
+    return 2 * counts[0] if len(counts) == 1 else sum(counts)
+
+
 SCENES: dict[str, SceneKind] = {
-    "pair": SceneKind("pair", PairParams, build_pair, doc="two grains on the x axis"),
+    "pair": SceneKind("pair", PairParams, build_pair, grains=lambda config: 2, doc="two grains on the x axis"),
     "collision": SceneKind(
-        "collision", CollisionParams, build_collision, resolve=resolve_collision, doc="two aggregates, head-on"
+        "collision", CollisionParams, build_collision, resolve=resolve_collision, grains=collision_grains,
+        doc="two aggregates, head-on",
     ),
 }

@@ -5,6 +5,7 @@ from __future__ import annotations
 import attrs
 import numpy as np
 
+from grainsim.errors import InputError
 from grainsim.kernel import status as st
 from grainsim.kernel.codegen import load_kernel
 from grainsim.ledger import Ledger
@@ -72,7 +73,7 @@ class Scene:
         worst = int(np.argmax(overlap))
         if overlap[worst] > max_overlap:
             i, j = pairs[worst]
-            raise ValueError(
+            raise InputError(
                 f"grains {i} and {j} overlap by {overlap[worst] / self.reference_radius:.3g} R in the input "
                 f"(more than run.max_overlap = {max_overlap / self.reference_radius:.3g} R; "
                 f"{int(np.sum(overlap > max_overlap))} pairs in all)"

@@ -136,6 +136,57 @@ class State:
         for f in attrs.fields(State):
             setattr(self, f.name, getattr(other, f.name).copy())
 
+    def problems(self, n_models: int, n_slots: int) -> list[str]:
+        """What makes this state unsafe for the kernel, which does not check bounds: arrays of the
+        wrong shape or type, indices out of range, non-finite grains; [] when there is nothing.
+        Used on states read back from a file (:mod:`grainsim.checkpoint`)."""
+        n, cap = self.n_grains, len(self.ci)
+        lists, width = len(self.nli), self.gcont.shape[1] if self.gcont.ndim == 2 else 0
+        expected = {
+            **dict.fromkeys(("pos", "vel", "frc", "rot", "posref"), (n, 2)),
+            **dict.fromkeys(("phi", "omega", "trq", "radius", "mass", "inertia", "inv_mass", "inv_inertia", "gn"), (n,)),
+            **dict.fromkeys(("ci", "cj", "cmodel", "cpend"), (cap,)),
+            "cptr": (cap, 4), "cstate": (n_slots, cap), "cgeom": (GEOMETRY_ROWS, FORCE_BLOCK),
+            "csteady": (STEADY_ROWS, FORCE_BLOCK), "gcont": (n, width), "nli": (lists,), "nlj": (lists,),
+            "counts": (3,), "cells": (4, self.cells.shape[-1]),
+        }
+        integer = {"ci", "cj", "cmodel", "cpend", "gcont", "gn", "nli", "nlj", "cells", "counts"}
+        out = []
+        for name, shape in expected.items():
+            array = getattr(self, name)
+            dtype = np.int64 if name in integer else np.float64
+            if not isinstance(array, np.ndarray) or array.dtype != dtype or array.shape != shape:
+                got = f"{array.dtype} {array.shape}" if isinstance(array, np.ndarray) else type(array).__name__
+                out.append(f"{name} must be {np.dtype(dtype)} of shape {shape}, got {got}")
+        if out:
+            return out
+        cells = self.cells.shape[1]
+        if cells < 2 * n - 1 or cells & (cells - 1) or width < 1 or lists < 1 or n < 1:
+            out.append(f"capacities out of range (cells {cells}, contacts per grain {width}, pair list {lists})")
+        contacts, pairs, steps = (int(v) for v in self.counts)
+        if not (0 <= contacts <= cap and 0 <= pairs <= lists and steps >= 0):
+            return out + [f"counts {self.counts.tolist()} do not fit capacities {cap} (contacts), {lists} (pairs)"]
+        checks = {
+            "contact grains (ci, cj)": (np.concatenate([self.ci[:contacts], self.cj[:contacts]]), n),
+            "contact models (cmodel)": (self.cmodel[:contacts], n_models),
+            "contacts per grain (gn)": (self.gn, width + 1),
+            "listed pairs (nli, nlj)": (np.concatenate([self.nli[:pairs], self.nlj[:pairs]]), n),
+            "pending contacts (cpend)": (self.cpend, cap),
+        }
+        if not out and np.all((self.gn >= 0) & (self.gn <= width)):
+            listed = self.gcont[np.arange(width)[None, :] < self.gn[:, None]]
+            checks["per-grain contact lists (gcont)"] = (listed, contacts)
+        for what, (values, bound) in checks.items():
+            if values.size and (values.min() < 0 or values.max() >= bound):
+                out.append(f"{what} out of range 0..{bound - 1}")
+        moving = np.concatenate([a.ravel() for a in (self.pos, self.vel, self.phi, self.omega, self.rot)])
+        if not np.all(np.isfinite(moving)):
+            out.append("non-finite grain positions, velocities or angles")
+        sizes = np.concatenate([self.radius, self.mass, self.inertia])
+        if not np.all(np.isfinite(sizes) & (sizes > 0)):
+            out.append("grain radii, masses or inertias not finite and positive")
+        return out
+
     def grow(self, what: str) -> None:
         """Double the capacity named by a kernel status (see kernel.status)."""
         if what == "contacts":

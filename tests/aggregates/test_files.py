@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from grainsim.aggregates import FORMAT_VERSION, Aggregate, bcca, load_aggregate, save_aggregate
+from grainsim.errors import InputError
 
 R = 0.1e-6
 
@@ -137,8 +138,8 @@ def test_single_npy_array_raises_value_error(tmp_path):
         load_aggregate(path)
 
 
-def test_missing_file_raises_file_not_found(tmp_path):
-    with pytest.raises(FileNotFoundError):
+def test_missing_file_is_an_input_error_naming_it(tmp_path):
+    with pytest.raises(InputError, match=r"nowhere.npz: no such file; expected an aggregate file"):
         load_aggregate(tmp_path / "nowhere.npz")
 
 

@@ -35,22 +35,24 @@ rather than silently dropped data; a new member needs a new format_version.
 Writing is atomic: the archive goes to a temporary file in the target's
 directory and then replaces the target, so a reader sees the old file or the
 new one, never a partial one. The file is written at exactly the given path
-(no ``.npz`` is appended). Reading validates every member and raises
-``ValueError`` naming the file and what is wrong.
+(no ``.npz`` is appended). Reading (:func:`grainsim.npzfile.read_npz`: plain
+arrays only, sizes checked before anything is allocated) validates every
+member and raises :class:`grainsim.errors.InputError` (a ``ValueError``)
+naming the file and what is wrong, a missing file included.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import zipfile
-import zlib
 from typing import Any
 
 import numpy as np
 
 from .aggregate import Aggregate, geometry_problems
+from grainsim.errors import InputError
 from grainsim.io import atomic_output
+from grainsim.npzfile import member_shapes, read_npz
 
 FORMAT_VERSION = 1
 _STATE_PREFIX = "contact_state_"
@@ -85,24 +87,15 @@ def save_aggregate(agg: Aggregate, path: str | os.PathLike) -> None:
         np.savez_compressed(stream, **members)
 
 
-# What numpy and zipfile raise on a truncated or corrupt archive.
-_UNREADABLE = (OSError, EOFError, ValueError, zipfile.BadZipFile, zlib.error)
+WHAT = f"an aggregate file (.npz, format_version {FORMAT_VERSION}, docs/aggregates.md)"
 
 
-def _read_members(path: str) -> dict[str, np.ndarray]:
-    try:
-        loaded = np.load(path, allow_pickle=False)
-    except FileNotFoundError:
-        raise
-    except _UNREADABLE as error:
-        raise ValueError(f"{path}: not a readable .npz archive (truncated or corrupt?): {error}") from error
-    if not isinstance(loaded, np.lib.npyio.NpzFile):
-        raise ValueError(f"{path}: not an aggregate file (a single .npy array, expected an .npz archive)")
-    try:
-        with loaded as archive:
-            return {name: archive[name] for name in archive.files}
-    except _UNREADABLE as error:
-        raise ValueError(f"{path}: not a readable .npz archive (truncated or corrupt?): {error}") from error
+def aggregate_grains(path: str | os.PathLike) -> int:
+    """The number of grains in an aggregate file, from its headers alone (InputError if it is none)."""
+    shapes = member_shapes(path, WHAT)
+    if "radii" not in shapes or len(shapes["radii"][0]) != 1:
+        raise InputError(f"{os.fspath(path)}: no 1-D member 'radii'; expected {WHAT}")
+    return int(shapes["radii"][0][0])
 
 
 def _format_problems(members: dict[str, np.ndarray]) -> list[str]:
@@ -135,7 +128,7 @@ def _format_problems(members: dict[str, np.ndarray]) -> list[str]:
         try:
             if not isinstance(json.loads(str(provenance)), dict):
                 problems.append("provenance must be a JSON object")
-        except json.JSONDecodeError as error:
+        except (json.JSONDecodeError, RecursionError) as error:
             problems.append(f"provenance is not valid JSON: {error}")
     return problems
 
@@ -144,15 +137,14 @@ def load_aggregate(path: str | os.PathLike) -> Aggregate:
     """Read and validate an aggregate file (see module docstring).
 
     Raises:
-        FileNotFoundError: `path` does not exist.
-        ValueError: the file is not a valid aggregate file; the message names
-            the file and every problem found.
+        grainsim.errors.InputError: `path` is missing, unreadable or not a
+            valid aggregate file; the message names the file and every problem found.
     """
     path = os.fspath(path)
-    members = _read_members(path)
+    members = read_npz(path, WHAT)
     problems = _format_problems(members)
     if problems:
-        raise ValueError(f"{path}: " + "; ".join(problems))
+        raise InputError(f"{path}: " + "; ".join(problems))
     contact_state = {
         name[len(_STATE_PREFIX) :]: array for name, array in members.items() if name.startswith(_STATE_PREFIX)
     }
@@ -165,7 +157,7 @@ def load_aggregate(path: str | os.PathLike) -> Aggregate:
         contact_state,
     )
     if problems:
-        raise ValueError(f"{path}: " + "; ".join(problems))
+        raise InputError(f"{path}: " + "; ".join(problems))
     return Aggregate(
         positions=members["positions"],
         radii=members["radii"],

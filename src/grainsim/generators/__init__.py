@@ -36,3 +36,7 @@ class Generator:
     make: Callable
     """``make(params, context) -> grainsim.aggregates.Aggregate``."""
     doc: str = ""
+    grains: Callable | None = None
+    """``grains(params) -> int``: how many grains ``make`` will return at most, known without
+    making them (the memory check refuses a scene too large before anything is allocated);
+    raises :class:`grainsim.validators.FieldError` for parameters it finds unusable."""

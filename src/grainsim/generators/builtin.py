@@ -6,10 +6,12 @@ import attrs
 
 from grainsim import hookimpl
 from grainsim.aggregates import bcca, bpca, load_aggregate
+from grainsim.aggregates.files import aggregate_grains
 from grainsim.aggregates.rest import relax_to_rest
 from grainsim.generators import Generator
 from grainsim.generators.compacted import CompactedParams, make_compacted
-from grainsim.validators import positive
+from grainsim.errors import InputError
+from grainsim.validators import FieldError, optional, positive, seed
 
 
 def _power_of_two(instance, attribute, value):
@@ -23,7 +25,7 @@ class BallisticParams:
 
     grains: int = attrs.field(default=1024, validator=positive)
     """Number of grains (a power of two for BCCA)."""
-    seed: int | None = None
+    seed: int | None = attrs.field(default=None, validator=optional(seed))
     """Random seed; default: derived from the run's seed and the aggregate's position."""
 
 
@@ -69,17 +71,30 @@ def make_file(params: FileParams, context):
     return load_aggregate(params.path)
 
 
+def file_grains(params: FileParams) -> int:
+    """Grains in the aggregate file (read from its header): the file must exist and be one."""
+    try:
+        return aggregate_grains(params.path)
+    except InputError as exc:
+        raise FieldError("path", f"{exc} (relative paths are from the working directory)") from None
+
+
+def _grains(params) -> int:
+    return params.grains
+
+
 @hookimpl
 def grainsim_generators():
     """Register bcca, bpca, compacted and file."""
     return [
-        Generator("bcca", BCCAParams, make_bcca, "2D ballistic cluster-cluster aggregation (SPEC section 5)"),
-        Generator("bpca", BallisticParams, make_bpca, "2D ballistic particle-cluster aggregation"),
+        Generator("bcca", BCCAParams, make_bcca, "2D ballistic cluster-cluster aggregation (SPEC section 5)", _grains),
+        Generator("bpca", BallisticParams, make_bpca, "2D ballistic particle-cluster aggregation", _grains),
         Generator(
             "compacted",
             CompactedParams,
             make_compacted,
             "BCCA hierarchy, each merge a JKR collision at growth_velocity (SPEC section 5); cached on disk",
+            _grains,
         ),
-        Generator("file", FileParams, make_file, "load an aggregate file"),
+        Generator("file", FileParams, make_file, "load an aggregate file", file_grains),
     ]

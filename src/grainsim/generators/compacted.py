@@ -108,7 +108,7 @@ from grainsim.aggregates.aggregate import make_provenance
 from grainsim.aggregates.rest import REST_TOLERANCE, relax_to_rest
 from grainsim.jit import cache_root as jit_cache_root
 from grainsim.jit import jit
-from grainsim.validators import positive
+from grainsim.validators import optional, positive, seed, stable_dt_factor
 
 ALGORITHM = 1
 """Version of this procedure; part of the cache key. Bump it when a change alters the aggregates made."""
@@ -146,9 +146,9 @@ class CompactedParams:
     """Growth velocity Vg (m/s): relative speed of every merge collision."""
     xi_c: float = attrs.field(default=2.0e-10, validator=positive)
     """Critical rolling displacement of the JKR contacts during growth (m)."""
-    seed: int | None = None
+    seed: int | None = attrs.field(default=None, validator=optional(seed))
     """Random seed; default: derived from the run's seed and the aggregate's position."""
-    dt_factor: float = attrs.field(default=0.1, validator=positive)
+    dt_factor: float = attrs.field(default=0.1, validator=stable_dt_factor)
     """Time step as a fraction of the shortest JKR spring period."""
     max_time: float = attrs.field(default=50_000.0, validator=positive)
     """Longest simulated time of one merge, in t_c (a merge normally settles long before)."""

@@ -57,6 +57,35 @@ class Observer:
         """Summary keys at the end of the run."""
         return {}
 
+    def state(self) -> dict:
+        """What a checkpoint keeps of the observer: JSON values and numpy arrays only.
+
+        An observer that keeps anything between observations (samples, counters)
+        overrides this and :meth:`restore`, or a resumed run loses it.
+        """
+        return {}
+
+    def restore(self, state: dict, sim, context) -> None:
+        """Take back what :meth:`state` returned, from a checkpoint that may come from elsewhere:
+        check it (raise ValueError naming what is wrong) before keeping it."""
+        checked(state)
+
+
+def checked(state, **kinds) -> dict:
+    """``state`` (an observer's saved state) if it holds exactly the keys of ``kinds``, each of the
+    given type or tuple of types (a bool is no int, an int is a float); ValueError otherwise."""
+    if not isinstance(state, dict) or set(state) != set(kinds):
+        got = sorted(state) if isinstance(state, dict) else type(state).__name__
+        raise ValueError(f"expected the keys {sorted(kinds)}, got {got}")
+    for key, kind in kinds.items():
+        value = state[key]
+        kinds_ = kind if isinstance(kind, tuple) else (kind,)
+        if float in kinds_ and isinstance(value, int) and not isinstance(value, bool):
+            continue
+        if not isinstance(value, kinds_) or (isinstance(value, bool) and bool not in kinds_):
+            raise ValueError(f"{key} must be {' or '.join(k.__name__ for k in kinds_)}, got {type(value).__name__}")
+    return state
+
 
 @attrs.frozen
 class NoParams:

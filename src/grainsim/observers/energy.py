@@ -8,7 +8,7 @@ import io
 import attrs
 
 from grainsim.io import atomic_write_text
-from grainsim.observers import Observer
+from grainsim.observers import Observer, checked
 from grainsim.validators import positive
 
 STANDARD_CHANNELS = (
@@ -74,6 +74,18 @@ class EnergyObserver(Observer):
 
     def observe(self, sim, context):
         self._sample(sim, context)
+
+    def state(self) -> dict:
+        return {"rows": self.rows}
+
+    def restore(self, state, sim, context) -> None:
+        rows = checked(state, rows=list)["rows"]
+        for row in rows:
+            if not isinstance(row, dict) or list(row) != list(rows[0]):
+                raise ValueError("rows must be mappings with the same keys")
+            if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in row.values()):
+                raise ValueError("row values must be numbers")
+        self.rows = rows
 
     def finish(self, sim, context) -> dict:
         books = self._sample(sim, context)

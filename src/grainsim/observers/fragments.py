@@ -14,7 +14,7 @@ from grainsim.analysis import (
     outcome_is_final,
     sticking_efficiency,
 )
-from grainsim.observers import Observer
+from grainsim.observers import Observer, checked
 from grainsim.validators import positive
 
 
@@ -120,6 +120,17 @@ class OutcomeObserver(Observer):
 
     def should_stop(self, sim, context) -> bool:
         return self.params.stop and self.streak >= self.params.checks
+
+    def state(self) -> dict:
+        return {"streak": self.streak, "final": self.final, "last_dissipated": self.last_dissipated,
+                "initial_approach": self.initial_approach}
+
+    def restore(self, state, sim, context) -> None:
+        checked(state, streak=int, final=bool, last_dissipated=(float, type(None)), initial_approach=float)
+        if state["streak"] < 0:
+            raise ValueError(f"streak must be >= 0, got {state['streak']}")
+        for key, value in state.items():
+            setattr(self, key, value)
 
     def finish(self, sim, context) -> dict:
         s = sim.state

@@ -8,9 +8,9 @@ import os
 import attrs
 import numpy as np
 
-from grainsim.observers import Observer
+from grainsim.observers import Observer, checked
 from grainsim.observers.fragments import labels_of
-from grainsim.validators import positive
+from grainsim.validators import FieldError, file_name, ordered_times, positive
 
 
 def broken_sites(sim) -> list:
@@ -40,9 +40,16 @@ def frame_of(sim, context) -> dict:
 class SnapshotParams:
     """When to draw the state."""
 
-    times: list[float] = attrs.field(factory=lambda: [0.0, 500.0, 2000.0])
+    times: list[float] = attrs.field(factory=lambda: [0.0, 500.0, 2000.0], validator=ordered_times)
     """Times (t_c) of the panels; the final state is always added as the last panel."""
-    file: str = "snapshots.png"
+    file: str = attrs.field(default="snapshots.png", validator=file_name)
+
+    def check_config(self, config) -> None:
+        """Every time lies inside the run."""
+        late = [t for t in self.times if t > config.run.max_time]
+        if late:
+            raise FieldError("times", f"{', '.join(f'{t:g}' for t in late)} lie after the end of the run "
+                                      f"(run.max_time = {config.run.max_time:g})")
 
 
 class SnapshotObserver(Observer):
@@ -67,6 +74,15 @@ class SnapshotObserver(Observer):
         if 0 in self.steps:
             self.frames.append(frame_of(sim, context))
 
+    def state(self) -> dict:
+        return {"frames": self.frames}
+
+    def restore(self, state, sim, context) -> None:
+        frames = checked(state, frames=list)["frames"]
+        for frame in frames:
+            _check_frame(frame, sim.state.n_grains)
+        self.frames = [dict(f, broken_sites=[tuple(site) for site in f["broken_sites"]]) for f in frames]
+
     def finish(self, sim, context) -> dict:
         from grainsim.analysis import plot_snapshots
 
@@ -84,7 +100,7 @@ class TrajectoryParams:
 
     every: int = attrs.field(default=5000, validator=positive)
     """Steps between frames."""
-    file: str = "trajectory.extxyz"
+    file: str = attrs.field(default="trajectory.extxyz", validator=file_name)
 
 
 class TrajectoryObserver(Observer):
@@ -103,20 +119,22 @@ class TrajectoryObserver(Observer):
         self.handle = None
         self.written = 0
 
-    def __getstate__(self):
+    def state(self) -> dict:
         # A checkpoint keeps how far the file got, not the open handle.
-        state = dict(self.__dict__)
-        state["written"] = self.handle.tell() if self.handle is not None else 0
-        state["handle"] = None
-        return state
+        return {"written": self.handle.tell() if self.handle is not None else 0}
 
-    def __setstate__(self, state):
-        self.__dict__.update(state)
-        if self.path is not None and self.written:
-            # Frames written after the checkpoint are dropped: they will be made again.
-            self.handle = open(f"{self.path}.part", "r+")
-            self.handle.truncate(self.written)
-            self.handle.seek(self.written)
+    def restore(self, state, sim, context) -> None:
+        written = checked(state, written=int)["written"]
+        if self.path is None or not written:
+            return
+        part = f"{self.path}.part"
+        size = os.path.getsize(part) if os.path.isfile(part) else -1
+        if not 0 < written <= size:
+            raise ValueError(f"{part} holds {max(size, 0)} bytes, the checkpoint counts {written}")
+        # Frames written after the checkpoint are dropped: they will be made again.
+        self.handle = open(part, "r+")
+        self.handle.truncate(written)
+        self.handle.seek(written)
 
     def observe(self, sim, context):
         if self.path is None:
@@ -147,3 +165,19 @@ class TrajectoryObserver(Observer):
         self.handle.close()
         os.replace(f"{self.path}.part", self.path)
         return {"trajectory_file": os.fspath(self.path)}
+
+
+def _check_frame(frame, n: int) -> None:
+    """A snapshot frame read back from a checkpoint: what plot_snapshots indexes is in range."""
+    checked(frame, positions=np.ndarray, radii=np.ndarray, pairs=np.ndarray, pair_kinds=np.ndarray,
+            broken_sites=list, time_label=str)
+    pairs = frame["pairs"]
+    if frame["positions"].shape != (n, 2) or frame["radii"].shape != (n,) or frame["positions"].dtype.kind != "f":
+        raise ValueError(f"a frame must hold {n} grain positions and radii")
+    if pairs.dtype.kind not in "iu" or pairs.ndim != 2 or pairs.shape[1] != 2 or (pairs.size and pairs.max() >= n) \
+            or (pairs.size and pairs.min() < 0) or frame["pair_kinds"].shape != (len(pairs),):
+        raise ValueError("a frame's contacts must be pairs of its grains, one kind each")
+    for site in frame["broken_sites"]:
+        if not (isinstance(site, list) and len(site) == 2 and isinstance(site[0], int) and 0 <= site[0] < n
+                and isinstance(site[1], (int, float))):
+            raise ValueError("a frame's broken sites must be [grain, angle] pairs")
