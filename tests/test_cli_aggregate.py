@@ -142,12 +142,12 @@ def test_full_set_plan_is_the_source_set():
         (["aggregate", "make", "bcca", "--grains", "100", "--out", "{tmp}/x.npz"], "power of two"),
         (["aggregate", "make", "compacted", "--growth-velocity", "1", "--grains", "12", "--out", "{tmp}/x.npz"],
          "power of two"),
-        (["aggregate", "make", "compacted", "--growth-velocity", "-1", "--out", "{tmp}/x.npz"], "growth_velocity"),
+        (["aggregate", "make", "compacted", "--growth-velocity", "-1", "--out", "{tmp}/x.npz"], "--growth-velocity must be a positive number"),
         (["aggregate", "make", "bcca", "--model", "nosuch", "--out", "{tmp}/x.npz"], "unknown contact model"),
         (["aggregate", "make", "bcca", "--radius", "0", "--out", "{tmp}/x.npz"], "--radius"),
-        (["aggregate", "info", "{tmp}/missing.npz"], "no such aggregate file"),
-        (["aggregate", "plot", "{tmp}/missing.npz", "--out", "{tmp}/x.png"], "no such aggregate file"),
-        (["aggregate", "info", "{tmp}/bad.npz"], "not a readable .npz archive"),
+        (["aggregate", "info", "{tmp}/missing.npz"], "missing.npz: no such file; expected an aggregate file"),
+        (["aggregate", "plot", "{tmp}/missing.npz", "--out", "{tmp}/x.png"], "missing.npz: no such file"),
+        (["aggregate", "info", "{tmp}/bad.npz"], "bad.npz: not an .npz archive"),
     ],
 )
 def test_bad_input_exits_2_with_a_one_line_message(tmp_path, capsys, argv, message):
@@ -156,7 +156,8 @@ def test_bad_input_exits_2_with_a_one_line_message(tmp_path, capsys, argv, messa
     assert code == 2
     # One message; rich may wrap it at the console width, so compare it unwrapped.
     assert message in " ".join(err.split())
-    assert "Traceback" not in err and err.startswith("error")
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert err.split(":")[0] in ("error", "usage error", "input error", "output error")
     assert not (tmp_path / "x.npz").exists()
 
 
@@ -166,4 +167,4 @@ def test_the_installed_command_exits_2_on_a_missing_file(tmp_path):
         capture_output=True, text=True, timeout=120,
     )
     assert result.returncode == 2
-    assert "no such aggregate file" in " ".join(result.stderr.split())
+    assert "missing.npz: no such file" in " ".join(result.stderr.split())

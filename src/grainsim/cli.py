@@ -22,14 +22,12 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from grainsim.errors import UsageError, UserError
-from grainsim.simulation import SimulationError
+from grainsim.errors import SimulationError, UsageError, UserError
 
 console = Console(stderr=True)
 
 
 def _cmd_run(args) -> int:
-    from grainsim.api import run
     from grainsim.config import load_config
 
     if args.resume:
@@ -46,6 +44,8 @@ def _cmd_run(args) -> int:
         if args.config is None:
             raise UsageError("grainsim run needs a CONFIG file (or --resume DIR)")
         config = load_config(args.config, overrides=args.set)
+        from grainsim.api import run
+
         out = Path(args.out or config.output.directory or Path("runs") / Path(args.config).stem)
         result = run(config, out=out, progress=not args.quiet, checkpoint_every=args.checkpoint_every,
                      overwrite=args.overwrite)

@@ -144,17 +144,18 @@ def load_config(source, overrides=None) -> Config:
     Raises :class:`grainsim.configtools.ConfigError` naming the file, key path,
     line and column on any problem.
     """
-    from grainsim.checks import check_config
-    from grainsim.scenes import SCENES
-
     if isinstance(source, (str, Path)):
-        data, marks = read_yaml(source)
+        data, marks = read_yaml(source, "a grainsim config (YAML)")
         name = str(source)
     else:
         data, marks = dict(source), Marks("<mapping>")
         name = "<mapping>"
     for assignment in overrides or ():
         apply_override(data, assignment)
+
+    # Imported here, once the YAML is read: they bring numba, which a bad file need not wait for.
+    from grainsim.checks import check_config
+    from grainsim.scenes import SCENES
 
     scene = data.get("scene", "collision")
     if not isinstance(scene, str) or scene not in SCENES:

@@ -63,6 +63,19 @@ class ResumeError(UserError):
     kind = "resume error"
 
 
+class SimulationError(RuntimeError):
+    """The run cannot go on (non-finite numbers, runaway energy): not a user error, a failure
+    of the run (exit status 1). Also importable from :mod:`grainsim.simulation`.
+
+    ``snapshot`` holds the last good state (the start of the failed chunk), in
+    the form :meth:`grainsim.simulation.Simulation.restore_snapshot` takes, so the case can be replayed.
+    """
+
+    def __init__(self, message, snapshot=None):
+        super().__init__(message)
+        self.snapshot = snapshot
+
+
 def path_problem(path, exc: OSError, expected: str) -> str:
     """'PATH: <what the OS said>; expected <expected>' for a failed file operation."""
     return f"{path}: {exc.strerror or type(exc).__name__}; expected {expected}"

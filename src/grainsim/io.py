@@ -10,6 +10,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import BinaryIO
 
+from grainsim.errors import OutputError, path_problem
+
 
 def _read_umask() -> int:
     mask = os.umask(0)
@@ -30,8 +32,13 @@ def atomic_output(path: str | os.PathLike) -> Iterator[BinaryIO]:
     exception it is removed and ``path`` is left as it was."""
     path = os.fspath(path)
     directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=directory, prefix=f".{os.path.basename(path)}.", suffix=".part")
+    if os.path.isdir(path):
+        raise OutputError(f"{path}: is a directory; expected a file path to write")
+    try:
+        os.makedirs(directory, exist_ok=True)
+        handle, temporary = tempfile.mkstemp(dir=directory, prefix=f".{os.path.basename(path)}.", suffix=".part")
+    except OSError as exc:
+        raise OutputError(path_problem(path, exc, "a file path in a writable directory")) from None
     try:
         with os.fdopen(handle, "wb") as stream:
             os.chmod(temporary, _NEW_FILE_MODE)

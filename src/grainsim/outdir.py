@@ -29,6 +29,7 @@ from pathlib import Path
 
 from grainsim.checkpoint import CHECKPOINT, CRASH, OLD_CHECKPOINTS
 from grainsim.errors import ConfigError, OutputError, path_problem
+from grainsim.validators import is_plain_name
 
 LOCK = ".grainsim.lock"
 RESOLVED = "config.resolved.yaml"
@@ -108,7 +109,7 @@ def _results_of(directory: Path, previous) -> list[Path]:
     observers = previous.get("observers") if isinstance(previous, dict) else None
     for params in (observers or {}).values() if isinstance(observers, dict) else ():
         name = params.get("file") if isinstance(params, dict) else None
-        if isinstance(name, str) and name and "/" not in name and name not in (".", ".."):
+        if is_plain_name(name):
             names |= {name, f"{name}.part"}
     found = [directory / n for n in sorted(names) if (directory / n).is_file()]
     return found + sorted(p for p in directory.glob(".*.part") if p.is_file())

@@ -5,23 +5,11 @@ from __future__ import annotations
 import attrs
 import numpy as np
 
-from grainsim.errors import InputError
+from grainsim.errors import InputError, SimulationError
 from grainsim.kernel import status as st
 from grainsim.kernel.codegen import load_kernel
 from grainsim.ledger import Ledger
 from grainsim.state import State
-
-
-class SimulationError(RuntimeError):
-    """The run cannot go on (non-finite numbers, runaway energy).
-
-    ``snapshot`` holds the last good state (the start of the failed chunk), in
-    the form :meth:`Simulation.restore_snapshot` takes, so the case can be replayed.
-    """
-
-    def __init__(self, message, snapshot=None):
-        super().__init__(message)
-        self.snapshot = snapshot
 
 
 @attrs.define(eq=False)

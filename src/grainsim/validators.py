@@ -89,10 +89,14 @@ def ordered_times(instance, attribute, value):
         raise ValueError(f"{attribute.name} must be in increasing order without repeats, got {value!r}")
 
 
+def is_plain_name(value) -> bool:
+    """Whether ``value`` is a file name without any directory part (so it stays where it is put)."""
+    return (isinstance(value, str) and value not in ("", ".", "..") and not any(c in value for c in "/\\\0"))
+
+
 def file_name(instance, attribute, value):
     """Reject anything but a plain file name: results stay inside the results directory."""
-    if (not isinstance(value, str) or not value or value in (".", "..") or "/" in value or "\\" in value
-            or "\0" in value):
+    if not is_plain_name(value):
         raise ValueError(f"{attribute.name} must be a plain file name (no directory, no '/'), got {value!r}")
 
 

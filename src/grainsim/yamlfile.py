@@ -172,19 +172,19 @@ class _Builder:
         self.count = 0
         self.scalars = yaml.SafeLoader("")
 
-    def _error(self, node, message: str) -> ConfigError:
-        return ConfigError(message, self.source, (), _where(node.start_mark))
+    def _error(self, node, path: tuple, message: str) -> ConfigError:
+        return ConfigError(message, self.source, path, _where(node.start_mark))
 
     def value(self, node, path: tuple, depth: int):
         self.count += 1
         if self.count > MAX_VALUES:
-            raise self._error(node, f"more than {MAX_VALUES} values once aliases are expanded (an alias bomb?)")
+            raise self._error(node, path, f"more than {MAX_VALUES} values once aliases are expanded (an alias bomb?)")
         if depth > MAX_DEPTH:
-            raise self._error(node, f"nested deeper than {MAX_DEPTH} levels (through aliases)")
+            raise self._error(node, path, f"nested deeper than {MAX_DEPTH} levels (through aliases)")
         if isinstance(node, yaml.ScalarNode):
             return self.scalars.construct_object(node)
         if node.tag not in _PLAIN_TAGS:
-            raise self._error(node, f"the tag {node.tag} is not accepted; write a plain list or mapping")
+            raise self._error(node, path, f"the tag {node.tag} is not accepted; write a plain list or mapping")
         if isinstance(node, yaml.SequenceNode):
             out = []
             for i, child in enumerate(node.value):
@@ -202,11 +202,11 @@ class _Builder:
                 merged.append(value_node)
                 continue
             if not isinstance(key_node, yaml.ScalarNode):
-                raise self._error(key_node, "a key must be a plain value, not a list or a mapping")
+                raise self._error(key_node, path, "a key must be a plain value, not a list or a mapping")
             key = self.scalars.construct_object(key_node)
             line = key_node.start_mark.line + 1
             if key in out:
-                raise self._error(key_node, f"key {key!r} appears twice (lines {lines[key]} and {line}); keep one")
+                raise self._error(key_node, path + (key,), f"appears twice (lines {lines[key]} and {line}); keep one")
             lines[key] = line
             self.table.setdefault(path + (key,), _where(key_node.start_mark))
             out[key] = self.value(value_node, path + (key,), depth + 1)
@@ -216,7 +216,7 @@ class _Builder:
             for item in sources:
                 extra = self.value(item, path, depth + 1)
                 if not isinstance(extra, dict):
-                    raise self._error(item, "a merge key '<<' takes a mapping (or a list of mappings)")
+                    raise self._error(item, path, "a merge key '<<' takes a mapping (or a list of mappings)")
                 for key, value in extra.items():
                     out.setdefault(key, value)
         return out

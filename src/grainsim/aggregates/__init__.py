@@ -5,17 +5,15 @@ angles and the pairs that touch (with optional per-contact model and state).
 """
 
 from .aggregate import Aggregate
-from .bcca import bcca, bpca
 from .files import FORMAT_VERSION, load_aggregate, save_aggregate
-from .statistics import (
-    fractal_dimension,
-    gyration_radius,
-    hierarchical_fractal_dimension,
-    info,
-    mean_contacts_per_grain,
-)
 
-_PLOT_NAMES = ("draw_grains", "plot_aggregate")
+# Loaded on first use: the generators bring numba, the statistics scipy, the
+# plots matplotlib (~0.4 s each); the command line's parser imports this package.
+_LAZY = {
+    "bcca": "bcca", "bpca": "bcca", "fractal_dimension": "statistics", "gyration_radius": "statistics",
+    "hierarchical_fractal_dimension": "statistics", "info": "statistics", "mean_contacts_per_grain": "statistics",
+    "draw_grains": "plot", "plot_aggregate": "plot",
+}
 
 __all__ = [
     "FORMAT_VERSION",
@@ -35,9 +33,8 @@ __all__ = [
 
 
 def __getattr__(name: str):
-    # matplotlib takes ~0.4 s to import; load it only when a plot is asked for.
-    if name in _PLOT_NAMES:
-        from . import plot
+    if name in _LAZY:
+        import importlib
 
-        return getattr(plot, name)
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -10,7 +10,8 @@
 Files are in the aggregate format of :mod:`grainsim.aggregates.files`.
 Compacted aggregates go through the on-disk cache of
 :mod:`grainsim.generators.compacted`. Bad input raises ValueError with a
-one-line message, which ``grainsim``'s main() turns into exit status 2.
+one-line message (a :class:`grainsim.errors.UsageError` for a bad argument),
+which ``grainsim``'s main() turns into exit status 2.
 Only argparse is imported at parser-building time; the work is imported on use.
 """
 
@@ -18,9 +19,10 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import time
 from pathlib import Path
+
+from grainsim.errors import UsageError
 
 DEFAULT_RADIUS = 0.1e-6
 
@@ -104,23 +106,41 @@ def _material(name: str):
     from grainsim.material import MATERIALS
 
     if name not in MATERIALS:
-        raise ValueError(f"unknown material {name!r} (known: {', '.join(sorted(MATERIALS))})")
+        raise UsageError(f"unknown material {name!r} (known: {', '.join(sorted(MATERIALS))})")
     return MATERIALS[name]
 
 
-def _check_radius(radius: float) -> float:
-    if not (math.isfinite(radius) and radius > 0):
-        raise ValueError(f"--radius must be a positive length in m, got {radius!r}")
-    return radius
+def _positive(flag: str, value: float, unit: str) -> float:
+    if not (math.isfinite(value) and value > 0):
+        raise UsageError(f"{flag} must be a positive number ({unit}), got {value!r}")
+    return value
+
+
+def _check_make_arguments(args) -> None:
+    """What the generators would only find out later (or never: 2^40 grains): refused up front."""
+    from grainsim.memory import too_large
+    from grainsim.validators import STABLE_DT_FACTOR, check_seed
+
+    _positive("--radius", args.radius, "m")
+    if args.grains < 1:
+        raise UsageError(f"--grains must be at least 1, got {args.grains}")
+    problem = too_large(args.grains)
+    if problem:
+        raise UsageError(f"--grains {args.grains}: {problem}")
+    try:
+        check_seed(args.seed, "--seed")
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if args.generator == "compacted":
+        _positive("--growth-velocity", args.growth_velocity, "m/s")
+        _positive("--xi-c", args.xi_c, "m")
+        if not 0 < args.dt_factor < STABLE_DT_FACTOR:
+            raise UsageError(f"--dt-factor must lie in (0, 1/pi = {STABLE_DT_FACTOR:.4f}) (stability), got {args.dt_factor!r}")
 
 
 def _load(path: str):
     from grainsim.aggregates import load_aggregate
 
-    if not os.path.exists(path):
-        raise ValueError(f"{path}: no such aggregate file")
-    if os.path.isdir(path):
-        raise ValueError(f"{path}: is a directory, not an aggregate file")
     return load_aggregate(path)
 
 
@@ -182,7 +202,8 @@ def _ballistic(generator: str, grains: int, seed: int, radius: float, material, 
 def cmd_make(args) -> int:
     from grainsim.aggregates import save_aggregate
 
-    radius = _check_radius(args.radius)
+    _check_make_arguments(args)
+    radius = args.radius
     material = _material(args.material)
     t0 = time.perf_counter()
     hit = False
@@ -230,7 +251,7 @@ def cmd_plot(args) -> int:
 
     agg = _load(args.file)
     if not str(args.out).lower().endswith(".png"):
-        raise ValueError(f"--out must name a .png file, got {args.out!r}")
+        raise UsageError(f"--out must name a .png file, got {args.out!r}")
     plot_aggregate(agg, args.out, title=args.title)
     _console().print(f"wrote {args.out}", highlight=False)
     return 0
@@ -265,13 +286,12 @@ def cmd_set(args) -> int:
     from grainsim.generators.compacted import aggregate_cache
     from grainsim.io import write_json
     from grainsim.material import MATERIALS
+    from grainsim.outdir import ensure_directory
 
     material = MATERIALS["ice"]
     radius = DEFAULT_RADIUS
-    out = Path(args.out) if args.out else aggregate_cache() / ("set-quick" if args.quick else "set")
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"{out}: exists and is not a directory")
-    out.mkdir(parents=True, exist_ok=True)
+    out = ensure_directory(Path(args.out) if args.out else aggregate_cache() / ("set-quick" if args.quick else "set"),
+                           "a directory for the aggregate set")
     console = _console()
     entries = []
     plan = set_plan(args.quick)

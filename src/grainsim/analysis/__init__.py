@@ -23,7 +23,6 @@ from .outcome import (
     outcome_is_final,
     separation_speed,
 )
-from .snapshots import DEFAULT_CONTACT_STYLES, plot_snapshot, plot_snapshots
 
 __all__ = [
     "BOUNDING_MARGIN_IN_RADII",
@@ -45,3 +44,14 @@ __all__ = [
     "separation_speed",
     "sticking_efficiency",
 ]
+
+_SNAPSHOT_NAMES = ("DEFAULT_CONTACT_STYLES", "plot_snapshot", "plot_snapshots")
+
+
+def __getattr__(name: str):
+    # matplotlib takes ~0.5 s to import (more on a busy machine): only when a figure is drawn.
+    if name in _SNAPSHOT_NAMES:
+        from . import snapshots
+
+        return getattr(snapshots, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

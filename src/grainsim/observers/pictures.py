@@ -48,8 +48,8 @@ class SnapshotParams:
         """Every time lies inside the run."""
         late = [t for t in self.times if t > config.run.max_time]
         if late:
-            raise FieldError("times", f"{', '.join(f'{t:g}' for t in late)} lie after the end of the run "
-                                      f"(run.max_time = {config.run.max_time:g})")
+            raise FieldError("times", f"after the end of the run (run.max_time = {config.run.max_time:g}): "
+                                      + ", ".join(f"{t:g}" for t in late))
 
 
 class SnapshotObserver(Observer):

@@ -7,8 +7,9 @@
     grainsim criterion --beta B --velocity V (--chain-grains N | --chain-length L | --mean-contacts C | --aggregate FILE) [--json]
 
 Only argparse is imported when the parser is built; the work is imported on
-use. Bad input raises ConfigError or ValueError, which ``grainsim``'s main()
-turns into exit status 2. ``grainsim sweep`` exits with 1 when runs failed.
+use. Bad input raises a :class:`grainsim.errors.UserError` (ConfigError,
+UsageError, ...) or ValueError, which ``grainsim``'s main() turns into exit
+status 2. ``grainsim sweep`` exits with 1 when runs failed.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ import json
 import sys
 from pathlib import Path
 
+from grainsim.errors import UsageError
+
 SWEEP_USAGE = """grainsim sweep [run] SWEEP.yaml [--workers N] [--scheduler tcp://HOST:PORT [--connect-timeout S]] [--out DIR] [--retry-failed] [--quiet]
        grainsim sweep export DIR --csv FILE"""
 
@@ -26,21 +29,21 @@ def _cmd_sweep(args) -> int:
     target = list(args.target)
     if target[0] == "export":
         if len(target) != 2:
-            raise ValueError("usage: grainsim sweep export DIR --csv FILE")
+            raise UsageError("usage: grainsim sweep export DIR --csv FILE")
         if not args.csv:
-            raise ValueError("grainsim sweep export needs --csv FILE")
+            raise UsageError("grainsim sweep export needs --csv FILE")
         given = [f"--{k.replace('_', '-')}" for k in ("workers", "scheduler", "out") if getattr(args, k) is not None]
         given += [f"--{k.replace('_', '-')}" for k in ("retry_failed", "quiet") if getattr(args, k)]
         if given:
-            raise ValueError(f"grainsim sweep export takes --csv and --status, not {', '.join(given)}")
+            raise UsageError(f"grainsim sweep export takes --csv and --status, not {', '.join(given)}")
         args.directory = target[1]
         return _sweep_export(args)
     if target[0] == "run":
         target = target[1:]
     if len(target) != 1:
-        raise ValueError(f"usage: {SWEEP_USAGE}")
+        raise UsageError(f"usage: {SWEEP_USAGE}")
     if args.csv or args.status:
-        raise ValueError("--csv and --status belong to grainsim sweep export DIR --csv FILE")
+        raise UsageError("--csv and --status belong to grainsim sweep export DIR --csv FILE")
     args.sweep = target[0]
     return _sweep_run(args)
 
@@ -55,7 +58,7 @@ def _sweep_run(args) -> int:
     spec = load_sweep(args.sweep)
     out = Path(args.out or Path("sweeps") / spec.name)
     if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers must be at least 1, got {args.workers}")
+        raise UsageError(f"--workers must be at least 1, got {args.workers}")
     if args.scheduler:
         from grainsim.sweeps.cluster import DaskBackend
 
@@ -110,7 +113,7 @@ def _cmd_plot(args) -> int:
             print(f"{name:16s} {figure.doc}")
         return 0
     if not args.directory or not args.figure or not args.out:
-        raise ValueError("grainsim plot needs DIR, --figure NAME and --out PNG (or --list)")
+        raise UsageError("grainsim plot needs DIR, --figure NAME and --out PNG (or --list)")
     info = plot(args.directory, args.figure, args.out, where=args.where, chain_length=args.chain_length)
     print(f"{args.out}: {info}", file=sys.stderr)
     return 0

@@ -17,10 +17,7 @@ Only this loop writes the store; each event is its own transaction. At most
 
 from __future__ import annotations
 
-import contextlib
-import fcntl
 import json
-import os
 import time
 from collections import deque
 from pathlib import Path
@@ -29,6 +26,7 @@ from typing import Protocol
 import attrs
 
 from grainsim.io import atomic_write_text, atomic_output
+from grainsim.outdir import ensure_directory, locked
 from grainsim.sweeps.spec import SweepSpec
 from grainsim.sweeps.store import Store, hostname, open_store
 from grainsim.sweeps.worker import START_LOG
@@ -82,23 +80,9 @@ def run_dir(out: Path, point_id: str) -> Path:
     return Path(out) / "runs" / point_id
 
 
-@contextlib.contextmanager
 def sweep_lock(out: Path):
-    """One sweep at a time per results directory (released by the OS even on kill -9)."""
-    out.mkdir(parents=True, exist_ok=True)
-    handle = open(out / ".sweep.lock", "a+")
-    try:
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise ValueError(f"another sweep is running on {out} (it holds {out / '.sweep.lock'})") from None
-        handle.seek(0)
-        handle.truncate()
-        handle.write(f"{os.getpid()} {hostname()}\n")
-        handle.flush()
-        yield
-    finally:
-        handle.close()
+    """One sweep at a time per results directory (released by the OS even on kill -9; see grainsim.outdir)."""
+    return locked(ensure_directory(out, "a sweep results directory"), ".sweep.lock", "sweep")
 
 
 def adopt(store: Store, out: Path, point_id: str) -> bool:
@@ -108,7 +92,9 @@ def adopt(store: Store, out: Path, point_id: str) -> bool:
         return False
     try:
         summary = json.loads(path.read_text())
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):
+        return False
+    if not isinstance(summary, dict):
         return False
     finished = path.stat().st_mtime
     store.finish(

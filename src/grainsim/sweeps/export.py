@@ -12,11 +12,10 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 from pathlib import Path
 
 from grainsim.io import atomic_write_text
-from grainsim.sweeps.store import FIXED_COLUMNS, open_store
+from grainsim.sweeps.store import FIXED_COLUMNS, json_column, open_store
 
 LEADING = ("point_id", "idx", "label", "status", "attempts", "started_at", "finished_at", "run_seconds", "host", "error", "params")
 LEFT_OUT = ("config", "summary")
@@ -27,7 +26,8 @@ def export_rows(directory: str | Path, status: str | None = None) -> tuple[list[
     with open_store(directory, must_exist=True) as store:
         columns = store.columns()
         rows = store.rows(status)
-        axis_keys = json.loads(store.meta("axis_keys") or "[]")
+        axis_keys = json_column(store.path, {"point_id": "meta", "axis_keys": store.meta("axis_keys") or "[]"},
+                                "axis_keys", list)
     axis = [c for c in axis_keys if c in columns]
     rest = [c for c in columns if c not in FIXED_COLUMNS and c not in axis]
     return list(LEADING) + axis + rest, rows

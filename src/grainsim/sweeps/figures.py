@@ -28,9 +28,10 @@ import attrs
 import numpy as np
 
 from grainsim.configtools import suggest
+from grainsim.errors import InputError
 from grainsim.io import atomic_output
 from grainsim.sweeps.spec import get_dotted
-from grainsim.sweeps.store import open_store
+from grainsim.sweeps.store import json_column, open_store
 
 FACTS = ("beta", "velocity", "xi_c", "generator", "grains", "vg", "growth_xi_c")
 FACT_LABELS = {
@@ -99,9 +100,9 @@ def run_facts(config: dict) -> dict:
 
 
 def _matches(run: Run, key: str, raw: str) -> bool:
-    import yaml
+    from grainsim.yamlfile import parse_value
 
-    wanted = yaml.safe_load(raw)
+    wanted = parse_value(raw, f"--where {key}")
     if isinstance(wanted, str):
         try:
             wanted = float(wanted)  # YAML 1.1 reads 2e-10 (no dot) as a string
@@ -117,7 +118,15 @@ def load_runs(directory: str | Path, where: list[str] | None = None) -> list[Run
     """The finished runs of a sweep directory, filtered by ``KEY=VALUE`` conditions."""
     with open_store(directory, must_exist=True) as store:
         rows = store.rows("done")
-    runs = [Run(run_facts(json.loads(r["config"])), json.loads(r["summary"]), json.loads(r["config"])) for r in rows]
+        where_from = store.path
+    runs = []
+    for r in rows:
+        config = json_column(where_from, r, "config")
+        try:
+            facts = run_facts(config)
+        except (TypeError, ValueError, AttributeError, KeyError, IndexError) as exc:
+            raise InputError(f"{where_from}: row {r['point_id']!r}: the config is not one grainsim wrote ({exc})") from None
+        runs.append(Run(facts, json_column(where_from, r, "summary"), config))
     for condition in where or ():
         key, sep, raw = condition.partition("=")
         if not sep:

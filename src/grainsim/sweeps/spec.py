@@ -42,16 +42,19 @@ import copy
 import hashlib
 import itertools
 import json
+import math
 from pathlib import Path
 from typing import Any
 
 import attrs
 
 from grainsim.configtools import ConfigError, Marks, build, read_yaml, suggest
-from grainsim.validators import positive
+from grainsim.validators import is_plain_name, positive
 
 TOP_KEYS = ("name", "description", "base", "mode", "axes", "set", "shorten")
 MODES = ("product", "zip")
+MAX_POINTS = 20_000
+"""Most points a sweep file may make (the largest shipped campaign has 2835)."""
 
 
 @attrs.frozen
@@ -270,6 +273,9 @@ def _grid(axes: tuple[Axis, ...], mode: str, marks: Marks) -> list[dict]:
             raise marks.error(("axes",), f"mode zip needs axes of equal length, got {detail}")
         combos = zip(*(a.values for a in axes))
     else:
+        count = math.prod(len(a.values) for a in axes)
+        if count > MAX_POINTS:
+            raise marks.error(("axes",), f"the axes make {count} points, more than the {MAX_POINTS} a sweep may have")
         combos = itertools.product(*(a.values for a in axes))
     grid = []
     for combo in combos:
@@ -307,8 +313,8 @@ def load_sweep(path: str | Path, shorten: dict | None = None) -> SweepSpec:
     if mode not in MODES:
         raise marks.error(("mode",), f"expected one of {', '.join(MODES)}, got {mode!r}{suggest(str(mode), MODES)}")
     name = raw.get("name", path.stem)
-    if not isinstance(name, str) or not name:
-        raise marks.error(("name",), f"expected a string, got {name!r}")
+    if not is_plain_name(name):
+        raise marks.error(("name",), f"expected a plain name (it names the directory sweeps/NAME), got {name!r}")
     description = raw.get("description", "")
     if not isinstance(description, str):
         raise marks.error(("description",), f"expected a string, got {description!r}")
@@ -358,7 +364,7 @@ def load_sweep(path: str | Path, shorten: dict | None = None) -> SweepSpec:
             raise ConfigError(f"point {index} ({label}): {'.'.join(map(str, exc.path)) or '(top level)'}: {exc.message}",
                               str(path), ("axes",), marks.at(("axes",))) from None
         resolved = config.to_dict()
-        point_id = hashlib.sha256(canonical_json(resolved).encode()).hexdigest()[:12]
+        point_id = config.digest()[:12]
         if point_id in ids:
             raise marks.error(("axes",), f"points {ids[point_id]} and {index} ({label}) are the same run (identical configs)")
         ids[point_id] = index

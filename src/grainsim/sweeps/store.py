@@ -13,6 +13,13 @@ Tables
               per scalar summary field (flattened with dots, e.g.
               ``"energy_fractions.rolling_friction"``), added as they appear.
 ``attempts``  one row per start of a run: when, where, how it ended.
+
+A store is data: it is opened with ``trusted_schema`` off, and an existing
+file must pass SQLite's ``quick_check`` and hold grainsim's tables and no
+triggers or views (which could make reads do something else); otherwise it
+is refused with an :class:`grainsim.errors.InputError` naming it. JSON
+columns are decoded by :func:`json_column`, which names the store and the
+row when one is not what grainsim wrote.
 """
 
 from __future__ import annotations
@@ -23,6 +30,8 @@ import sqlite3
 import time
 from pathlib import Path
 from typing import Any, Iterable
+
+from grainsim.errors import InputError
 
 SCHEMA_VERSION = 1
 STATUSES = ("pending", "running", "done", "failed")
@@ -94,17 +103,46 @@ class Store:
     def __init__(self, path: str | Path):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.conn = sqlite3.connect(self.path, isolation_level=None, timeout=30.0)
-        self.conn.row_factory = sqlite3.Row
-        self.conn.execute("PRAGMA journal_mode=WAL")
-        self.conn.execute("PRAGMA synchronous=FULL")
-        self.conn.executescript(_SCHEMA)
-        self._columns = self._table_columns()
-        version = self.meta("schema_version")
-        if version is None:
-            self.set_meta(schema_version=SCHEMA_VERSION)
-        elif int(version) != SCHEMA_VERSION:
-            raise ValueError(f"{self.path}: results store schema {version}, this grainsim reads {SCHEMA_VERSION}")
+        existed = self.path.exists()
+        if existed and not self.path.is_file():
+            raise InputError(f"{self.path}: is not a file; expected a results store")
+        try:
+            self.conn = sqlite3.connect(self.path, isolation_level=None, timeout=30.0)
+        except sqlite3.Error as exc:
+            raise InputError(f"{self.path}: cannot open it ({exc}); expected a results store") from None
+        try:
+            self.conn.row_factory = sqlite3.Row
+            self.conn.execute("PRAGMA trusted_schema=OFF")
+            if existed:
+                self._check_existing()
+            self.conn.execute("PRAGMA journal_mode=WAL")
+            self.conn.execute("PRAGMA synchronous=FULL")
+            self.conn.executescript(_SCHEMA)
+            self._columns = self._table_columns()
+            version = self.meta("schema_version")
+            if version is None:
+                self.set_meta(schema_version=SCHEMA_VERSION)
+            elif version != str(SCHEMA_VERSION):
+                raise InputError(f"{self.path}: results store schema {version!r}, this grainsim reads {SCHEMA_VERSION}")
+        except sqlite3.DatabaseError as exc:
+            self.conn.close()
+            raise InputError(f"{self.path}: not a grainsim results store ({exc})") from None
+        except InputError:
+            self.conn.close()
+            raise
+
+    def _check_existing(self) -> None:
+        """Refuse a file grainsim did not write (see the module docstring)."""
+        check = self.conn.execute("PRAGMA quick_check").fetchone()[0]
+        if check != "ok":
+            raise InputError(f"{self.path}: the results store is damaged (SQLite quick_check: {check})")
+        kinds = {row["name"]: row["type"] for row in self.conn.execute("SELECT name, type FROM sqlite_master")}
+        extra = sorted(name for name, kind in kinds.items() if kind in ("trigger", "view"))
+        if extra:
+            raise InputError(f"{self.path}: holds triggers or views ({', '.join(extra)}), which grainsim never writes; "
+                             "expected a results store written by grainsim sweep")
+        if kinds and not {"meta", "runs", "attempts"} <= set(kinds):
+            raise InputError(f"{self.path}: holds tables {sorted(kinds)}; expected a results store written by grainsim sweep")
 
     # -------------------------------------------------------------- plumbing
 
@@ -290,8 +328,19 @@ class Store:
 def open_store(directory: str | Path, must_exist: bool = False) -> Store:
     path = Path(directory) / "results.sqlite"
     if must_exist and not path.is_file():
-        raise ValueError(f"no sweep results in {directory} (no results.sqlite)")
+        raise InputError(f"no sweep results in {directory} (no results.sqlite)")
     return Store(path)
+
+
+def json_column(store_path, row: dict, column: str, kind: type = dict):
+    """The JSON in ``row[column]`` decoded, which must be a ``kind``; InputError naming the store and row."""
+    try:
+        value = json.loads(row[column])
+    except (TypeError, ValueError, RecursionError):
+        value = None
+    if not isinstance(value, kind):
+        raise InputError(f"{store_path}: row {row.get('point_id')!r}: column {column!r} is not a JSON {kind.__name__}")
+    return value
 
 
 def hostname() -> str:
