@@ -182,9 +182,11 @@ class Run:
         )
         checkpoint.write(self.out / name, record, self.config.digest())
 
-    def restore(self, path: Path) -> None:
-        """Continue from a checkpoint written by :meth:`write_checkpoint`, verified first."""
-        record = checkpoint.read(path, self.config.digest(), self.sim)
+    def restore(self, saved: checkpoint.Checkpoint) -> None:
+        """Continue from a checkpoint written by :meth:`write_checkpoint` (read and verified by
+        :func:`grainsim.checkpoint.read`)."""
+        path = saved.path
+        record = saved.record(self.sim)
         if set(record.observers) != set(self.config.observers):
             raise ResumeError(f"{path}: holds the observers {sorted(record.observers)}, the config names "
                               f"{sorted(self.config.observers)}")
@@ -264,8 +266,9 @@ def resume(out, progress: bool = False, checkpoint_every: float | None = None) -
     with locked(out):
         config = load_config(out / RESOLVED)
         _check_checkpoint_every(config, checkpoint_every)
+        saved = checkpoint.read(path, config.digest())  # before anything is built: a bad file is refused at once
         job = Run(config, out)
-        job.restore(path)
+        job.restore(saved)
         job.loop(progress, _checkpoint_steps(job, checkpoint_every))
         return job.finish()
 

@@ -26,8 +26,8 @@ Arrays: ``state.<field>`` for every field of :class:`grainsim.state.State`,
 ``ledger``, ``extra.<k>`` for the contact models' extra arrays in order, and
 ``observer.<k>`` for arrays in observer states.
 
-:func:`read` refuses, with a :class:`grainsim.errors.ResumeError` naming the
-file, anything else: a file that is not such an archive, another format
+:func:`read` and :meth:`Checkpoint.record` refuse, with a
+:class:`grainsim.errors.ResumeError` naming the file, anything else: a file that is not such an archive, another format
 version, time unit or grainsim version, another config, a checksum that
 does not match (truncation, a flipped byte), and arrays whose shapes, types
 or indices the simulation of the config cannot take (the kernel does not
@@ -192,9 +192,23 @@ def _like(path, name: str, saved: np.ndarray, fresh: np.ndarray, same_shape: boo
     return saved
 
 
-def read(path: Path, config_digest: str, sim) -> RunRecord:
-    """The checkpoint at ``path``, verified against the config (its digest) and ``sim``, the
-    freshly built simulation of that config; ResumeError for anything else (module docstring)."""
+@attrs.define(eq=False)
+class Checkpoint:
+    """A checkpoint file whose format, version, config and checksums are verified (:func:`read`);
+    :meth:`record` checks its contents against the simulation they are to go into."""
+
+    path: Path
+    header: dict
+    members: dict
+
+    def record(self, sim) -> RunRecord:
+        """The run's record, checked against ``sim``, the freshly built simulation of the config."""
+        return _record(self.path, self.header, self.members, sim)
+
+
+def read(path: Path, config_digest: str) -> Checkpoint:
+    """The checkpoint at ``path``, verified as a file of the config with digest ``config_digest``
+    (nothing needs building for that); ResumeError for anything else (module docstring)."""
     try:
         members = read_npz(path, WHAT)
     except InputError as exc:
@@ -203,6 +217,10 @@ def read(path: Path, config_digest: str, sim) -> RunRecord:
     if header["config_sha256"] != config_digest:
         raise _refuse(path, "written by a run of another config than this directory's config.resolved.yaml")
     _verified_arrays(path, members, header["arrays"])
+    return Checkpoint(path, header, members)
+
+
+def _record(path, header: dict, members: dict, sim) -> RunRecord:
     fresh = sim.state
     fields = {}
     for f in attrs.fields(State):

@@ -55,7 +55,8 @@ def _cmd_run(args) -> int:
         f"in {s['wall_seconds']:.1f} s; energy balance error {s['energy_balance_error']:.2e}"
     )
     if "outcome" in s:
-        console.print(f"outcome: [bold]{s['outcome']}[/], sticking efficiency {s['sticking_efficiency']:.3f}")
+        sticking = f", sticking efficiency {s['sticking_efficiency']:.3f}" if "sticking_efficiency" in s else ""
+        console.print(f"outcome: [bold]{s['outcome']}[/]{sticking}")
     console.print(f"results in {out}/ (summary.json, config.resolved.yaml)")
     return 0
 

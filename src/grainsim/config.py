@@ -151,7 +151,7 @@ def load_config(source, overrides=None) -> Config:
         data, marks = dict(source), Marks("<mapping>")
         name = "<mapping>"
     for assignment in overrides or ():
-        apply_override(data, assignment)
+        marks.overridden.add(apply_override(data, assignment))
 
     # Imported here, once the YAML is read: they bring numba, which a bad file need not wait for.
     from grainsim.checks import check_config

@@ -78,6 +78,9 @@ def convert(tp, value, path: tuple, marks: Marks):
         args = typing.get_args(tp)
         if value is None and type(None) in args:
             return None
+        choices = [arg for arg in args if arg is not type(None)]
+        if len(choices) == 1:
+            return convert(choices[0], value, path, marks)
         for arg in args:
             if arg is type(None):
                 continue

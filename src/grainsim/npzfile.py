@@ -76,9 +76,9 @@ def _checked_members(archive, path: str, what: str, max_bytes: int | None) -> di
         raise InputError(f"{path}: {len(infos)} members, more than the {MAX_MEMBERS} of any grainsim file; expected {what}")
     members, total = {}, 0
     for info in infos:
-        name = info.filename
-        if not name.endswith(".npy") or "/" in name:
-            raise InputError(f"{path}: member {name!r} is not a .npy array; expected {what}")
+        if not info.filename.endswith(".npy") or "/" in info.filename:
+            raise InputError(f"{path}: member {info.filename!r} is not a .npy array; expected {what}")
+        name = info.filename[: -len(".npy")]
         try:
             shape, dtype, header_bytes = _header(archive, info)
         except _DAMAGED as exc:
@@ -94,7 +94,7 @@ def _checked_members(archive, path: str, what: str, max_bytes: int | None) -> di
                 f"(truncated or damaged); expected {what}"
             )
         total += size
-        members[name[: -len(".npy")]] = (shape, dtype, header_bytes)
+        members[name] = (shape, dtype, header_bytes)
     if max_bytes is not None and total > max_bytes:
         raise InputError(f"{path}: its arrays need {total / 1e9:.3g} GB, more than the {max_bytes / 1e9:.3g} GB "
                          f"of memory available; expected {what}")

@@ -36,11 +36,13 @@ _MERGE = "tag:yaml.org,2002:merge"
 
 
 class Marks:
-    """Line and column (1-based) of every key path in a YAML document."""
+    """Line and column (1-based) of every key path in a YAML document; ``overridden`` holds the
+    key paths a ``--set`` replaced, whose errors name the override instead of the file."""
 
     def __init__(self, source: str, table: dict | None = None):
         self.source = source
         self.table = table or {}
+        self.overridden: set[tuple] = set()
 
     def at(self, path: tuple):
         """The mark of ``path``, or of its closest marked ancestor."""
@@ -51,6 +53,9 @@ class Marks:
         return None
 
     def error(self, path: tuple, message: str) -> ConfigError:
+        for set_path in self.overridden:
+            if path[: len(set_path)] == set_path:
+                return ConfigError(message, f"--set {'.'.join(map(str, set_path))}", path)
         return ConfigError(message, self.source, path, self.at(path))
 
 

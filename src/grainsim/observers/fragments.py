@@ -15,7 +15,7 @@ from grainsim.analysis import (
     sticking_efficiency,
 )
 from grainsim.observers import Observer, checked
-from grainsim.validators import positive
+from grainsim.validators import fraction, positive
 
 
 def labels_of(sim) -> np.ndarray:
@@ -49,12 +49,12 @@ class OutcomeParams:
 
     interval: float = attrs.field(default=200.0, validator=positive)
     """Time between checks of the stopping rule, in t_c."""
-    settle_tolerance: float = attrs.field(default=1e-3, validator=positive)
+    settle_tolerance: float = attrs.field(default=1e-3, validator=fraction)
     """Largest growth of the dissipated energy between two checks, as a fraction of
     the initial kinetic energy, for the motion to count as settled."""
     checks: int = attrs.field(default=3, validator=positive)
     """Consecutive checks that must find the outcome final and the energy settled."""
-    approach_tolerance: float = attrs.field(default=0.1, validator=positive)
+    approach_tolerance: float = attrs.field(default=0.1, validator=fraction)
     """The collision of the two input aggregates counts as over once their centres of
     mass move relative to each other at less than this fraction of the initial
     approach speed (stuck), or recede (bounced, broke up)."""
