@@ -23,7 +23,8 @@ Python module: ``pair_style granular`` with ``jkr`` (cohesion = gamma) +
 so I = 2/5 m R^2 as in grainsim), ``fix enforce2d``, the same neighbour skin;
 for the sintered scene ``atom_style bpm/sphere``, ``bond_style bpm/rotational``
 for the necks and ``fix nve/bpm/sphere``. The input is written out with
-``--keep DIR`` (in.jkr.lmp, data.jkr, ...). See docs/performance_lammps.md.
+``--keep DIR`` (in.jkr.lmp, data.jkr, ...). See "LAMMPS comparison: setup and caveats" in
+docs/performance.md.
 
 Prints JSON: per scene the median wall (and CPU) time per step of each code,
 its grain-steps per second, their ratio (median of the per-chunk ratios and

@@ -27,8 +27,12 @@ from grainsim.errors import InputError
 MAX_MEMBERS = 4096
 """Most arrays in one archive (a checkpoint holds about 40)."""
 
-# What numpy, zipfile and zlib raise on a truncated or damaged archive.
+# What zipfile and zlib raise on a truncated or damaged archive.
 _DAMAGED = (OSError, EOFError, ValueError, zipfile.BadZipFile, zlib.error, NotImplementedError)
+# numpy parses a member's header with Python's tokenizer and ast, and its dtype with np.dtype:
+# on damaged bytes they raise SyntaxError, tokenize.TokenError, TypeError, ... Reading a member
+# therefore treats any Exception as damage (the fuzz tests found these one by one).
+_DAMAGED_MEMBER = Exception
 
 
 def _open(path: str, what: str) -> zipfile.ZipFile:
@@ -81,7 +85,7 @@ def _checked_members(archive, path: str, what: str, max_bytes: int | None) -> di
         name = info.filename[: -len(".npy")]
         try:
             shape, dtype, header_bytes = _header(archive, info)
-        except _DAMAGED as exc:
+        except _DAMAGED_MEMBER as exc:
             raise InputError(f"{path}: member {name!r} is not a readable .npy array ({exc}); expected {what}") from None
         if dtype.hasobject:
             raise InputError(
@@ -115,6 +119,6 @@ def read_npz(path: str | os.PathLike, what: str, max_bytes: int | None = None) -
             try:
                 with archive.open(name + ".npy") as stream:
                     out[name] = npy.read_array(stream, allow_pickle=False)
-            except _DAMAGED as exc:
+            except _DAMAGED_MEMBER as exc:
                 raise InputError(f"{path}: member {name!r} is damaged ({exc}); expected {what}") from None
         return out

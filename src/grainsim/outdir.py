@@ -42,12 +42,12 @@ NOT_RESULTS = (LOCK, ".sweep.lock", "starts.log")
 
 def ensure_directory(path: Path, what: str = "a results directory") -> Path:
     """``path`` as a writable directory, made if missing; OutputError naming it otherwise."""
-    if path.exists() and not path.is_dir():
-        raise OutputError(f"{path}: exists and is not a directory; expected {what}")
     try:
+        if path.exists() and not path.is_dir():
+            raise OutputError(f"{path}: exists and is not a directory; expected {what}")
         path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputError(path_problem(path, exc, what)) from None
+    except (OSError, ValueError) as exc:  # ValueError: a NUL byte in the name
+        raise OutputError(path_problem(path, exc, what) if isinstance(exc, OSError) else f"{path!r}: {exc}") from None
     if not os.access(path, os.W_OK | os.X_OK):
         raise OutputError(f"{path}: not writable; expected {what}")
     return path

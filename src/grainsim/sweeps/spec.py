@@ -306,8 +306,12 @@ def load_sweep(path: str | Path, shorten: dict | None = None) -> SweepSpec:
         raise marks.error((), "missing key 'base': the config every point starts from (a path relative to the sweep file)")
     if not isinstance(raw["base"], str) or not raw["base"]:
         raise marks.error(("base",), f"expected the path of a config file, got {raw['base']!r}")
-    base = (path.parent / raw["base"]).resolve()
-    if not base.is_file():
+    try:
+        base = (path.parent / raw["base"]).resolve()
+        found = base.is_file()
+    except (OSError, ValueError) as exc:  # a name too long, a NUL byte
+        raise marks.error(("base",), f"not a usable path ({exc})") from None
+    if not found:
         raise marks.error(("base",), f"no config file at {raw['base']!r} (looked for {base})")
     mode = raw.get("mode", "product")
     if mode not in MODES:
