@@ -13,7 +13,7 @@ import numpy as np
 import grainsim
 
 PAIR = {"scene": "pair", "pair": {"velocity": 1.0}, "run": {"max_time": 40},
-        "observers": {"energy": {"every": 200}, "outcome": {"interval": 10, "stop": False}}}
+        "observers": {"energy": {"interval": 5}, "outcome": {"interval": 10, "stop": "never"}}}
 """Two grains, a few thousand steps, two observers with state: a run that checkpoints in a second."""
 
 

@@ -17,11 +17,11 @@ range, missing or unusable files and output directories.
 import json
 import os
 import re
-import resource
 import shutil
 import sqlite3
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -387,6 +387,24 @@ def test_a_bug_is_one_line_and_the_traceback_on_request(tmp_path, capsys, monkey
     assert code == 1 and "Traceback" in err and "internal error" in err
 
 
+def run_command(argv, tmp: Path, timeout: float = 120.0):
+    """(exit status, stdout, stderr, CPU seconds) of ``grainsim ARGV`` as a subprocess. The CPU time
+    is this child's alone (os.wait4), not that of other children of the test process."""
+    out, err = open(tmp / "stdout", "w+"), open(tmp / "stderr", "w+")
+    proc = subprocess.Popen([sys.executable, "-m", "grainsim.cli", *argv], stdout=out, stderr=err,
+                            env={**os.environ, "GRAINSIM_DEBUG": ""})
+    timer = threading.Timer(timeout, proc.kill)
+    timer.start()
+    try:
+        _, status, usage = os.wait4(proc.pid, 0)
+    finally:
+        timer.cancel()
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    out.seek(0)
+    err.seek(0)
+    return proc.returncode, out.read(), err.read(), usage.ru_utime + usage.ru_stime
+
+
 SUBPROCESS_CASES = ["checkpoint that is a pickle", "YAML alias bomb", "30 MB config", "BCCA of 2^40 grains",
                     "--out naming an existing file", "sweep file that is not UTF-8", "aggregate file that does not exist",
                     "truncated checkpoint", "results store that is not SQLite"]
@@ -398,14 +416,10 @@ def test_refused_in_a_subprocess(name, tmp_path, run_dir):
     work = tmp_path / "w"
     work.mkdir()
     argv = setup(work, run_dir)
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    done = subprocess.run([sys.executable, "-m", "grainsim.cli", *argv], capture_output=True, text=True, timeout=120,
-                          env={**os.environ, "GRAINSIM_DEBUG": ""})
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    assert done.returncode == status, done.stderr
-    assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr, done.stderr
-    assert done.stdout == ""
+    returncode, stdout, stderr, cpu = run_command(argv, tmp_path)
+    assert returncode == status, stderr
+    assert len(stderr.strip().splitlines()) == 1 and "Traceback" not in stderr, stderr
+    assert stdout == ""
     assert cpu < 5.0, f"{cpu:.1f} s of CPU"
     assert not (work / MARKER).exists()
 

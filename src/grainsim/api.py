@@ -24,7 +24,7 @@ from grainsim.registry import registry
 from grainsim.kernel import warmup
 from grainsim.scenes import SCENES, scene_models
 from grainsim.simulation import Simulation, SimulationError
-from grainsim.timestep import choose_time_step, time_unit
+from grainsim.timestep import TIME_UNIT, choose_time_step, time_unit
 
 
 @attrs.define(eq=False)
@@ -226,7 +226,7 @@ class Run:
 def run(config, out=None, progress: bool = False, checkpoint_every: float | None = None,
         overwrite: bool = False) -> Result:
     """Run ``config`` to its end; writes summary.json, final_state.npz and
-    config.resolved.yaml into ``out``. ``checkpoint_every`` (time units)
+    config.resolved.yaml into ``out``. ``checkpoint_every`` (T_n)
     writes ``out/checkpoint.npz`` that often, for :func:`resume`. ``out`` is
     locked while the run writes it, and may hold only this config's results
     unless ``overwrite`` (see :mod:`grainsim.outdir`)."""
@@ -259,8 +259,9 @@ def resume(out, progress: bool = False, checkpoint_every: float | None = None) -
         old = [name for name in OLD_CHECKPOINTS if (out / name).exists()]
         if old:
             raise ResumeError(
-                f"{out / old[0]}: a checkpoint of an older grainsim (format 2 or before, a pickle); pickles are "
-                f"never loaded, since loading one can run code. Rerun the config ({out / RESOLVED})"
+                f"{out / old[0]}: a checkpoint of an older grainsim (a pickle, and before its format 3 in t_c, "
+                f"not T_n); pickles are never loaded, since loading one can run code. Rerun the config "
+                f"({out / RESOLVED})"
             )
         raise ResumeError(f"{out}: no {CHECKPOINT} (run with --checkpoint-every) or {CRASH} to resume from")
     with locked(out):
@@ -310,7 +311,8 @@ def core_summary(config, sim: Simulation, dt_facts: dict, unit: float) -> dict:
         **dt_facts,
         "time_unit_s": unit,
         "simulated_time_s": sim.time,
-        "simulated_time_tc": sim.time / unit,
+        "time_unit": TIME_UNIT,
+        "simulated_time_tn": sim.time / unit,
         "contacts": sim.state.n_contacts,
         "contacts_by_model": {m.name: int(np.sum(sim.contact_models() == i)) for i, m in enumerate(sim.models)},
         "mean_contacts_per_grain": 2.0 * sim.state.n_contacts / n,

@@ -9,9 +9,10 @@ plain arrays, written with ``numpy.savez`` and read back with
 
 ==================== ==========================================================
 ``format``           ``"grainsim checkpoint"``
-``format_version``   3 (:data:`FORMAT_VERSION`); 2 and older were pickles
+``format_version``   3 (:data:`FORMAT_VERSION`); earlier checkpoints were pickles
 ``grainsim_version`` the version that wrote it; resume needs the same version
-``time_unit``        ``"T_n"``, the unit of every config time (older units refused)
+``time_unit``        ``"T_n"`` (:data:`grainsim.timestep.TIME_UNIT`), the unit of every
+                     config time; a checkpoint counting time in another unit is refused
 ``config_sha256``    hash of the resolved config (:meth:`grainsim.config.Config.digest`):
                      the checkpoint belongs to its directory's config.resolved.yaml
 ``steps``            steps done
@@ -49,15 +50,14 @@ from grainsim.errors import InputError, ResumeError
 from grainsim.io import atomic_output
 from grainsim.npzfile import read_npz
 from grainsim.state import State
+from grainsim.timestep import TIME_UNIT
 
 FORMAT = "grainsim checkpoint"
 FORMAT_VERSION = 3
-TIME_UNIT = "T_n"
-"""The time unit of config times when this format was made; a checkpoint of another unit is refused."""
 CHECKPOINT = "checkpoint.npz"
 CRASH = "crash_checkpoint.npz"
 OLD_CHECKPOINTS = ("checkpoint.pkl", "crash_checkpoint.pkl")
-"""Checkpoints of format 2 and older (pickles): recognised by name, never loaded."""
+"""Checkpoints of earlier grainsim versions (pickles): recognised by name, never loaded."""
 WHAT = f"a grainsim checkpoint (format {FORMAT_VERSION}, docs/outputs.md)"
 RUN_NUMBERS = ("reference_energy", "initial_kinetic", "energy_scale", "wall_seconds")
 

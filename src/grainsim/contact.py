@@ -125,6 +125,13 @@ class ContactModel:
     checkpoint (shapes and types are checked already): the values the jitted code relies on,
     such as counts that index other arrays. Required of a model with integer extra arrays:
     the kernel does not check bounds, so a checkpoint of such a model is refused without it."""
+    energy_bounds: Callable[..., tuple[float, float]] | None = None
+    """``energy_bounds(params, material, radius) -> (break_energy, formation_energy)``, both in J,
+    for grains of ``radius``: the least energy above its ground state (the zero of ``energy``)
+    that a contact of this model must hold to break, and the most it holds above that
+    ground state when it forms. The outcome observer's proof that a fragment cannot come
+    apart (docs/physics.md, "Stop rule") rests on them; a model without them is never
+    proven unbreakable, so runs with its contacts go to ``run.max_time``."""
     doc: str = ""
 
     def __attrs_post_init__(self):

@@ -7,7 +7,7 @@ committed before the parent looks at the next result.
 
 Tables
 ------
-``meta``      key/value: schema version, sweep name and file, axis keys.
+``meta``      key/value: schema version (2: times in T_n), sweep name and file, axis keys.
 ``runs``      one row per point: fixed columns (below), one column per axis
               key (named by the dotted key, e.g. ``"sinter.beta"``) and one
               per scalar summary field (flattened with dots, e.g.
@@ -33,7 +33,8 @@ from typing import Any, Iterable
 
 from grainsim.errors import InputError
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+"""2: times in T_n (``meta.time_unit``); stores of schema 1 hold times in t_c and are refused."""
 STATUSES = ("pending", "running", "done", "failed")
 ATTEMPT_STATUSES = ("running", "done", "failed", "interrupted", "adopted")
 
@@ -122,6 +123,11 @@ class Store:
             version = self.meta("schema_version")
             if version is None:
                 self.set_meta(schema_version=SCHEMA_VERSION)
+            elif version == "1":
+                raise InputError(
+                    f"{self.path}: results store schema 1 holds times in Wada's t_c; this grainsim reads and writes "
+                    f"times in T_n (6.31 t_c) and does not mix them: run the sweep again into a new directory"
+                )
             elif version != str(SCHEMA_VERSION):
                 raise InputError(f"{self.path}: results store schema {version!r}, this grainsim reads {SCHEMA_VERSION}")
         except sqlite3.DatabaseError as exc:
