@@ -7,6 +7,7 @@ is compiled or run.
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 from pathlib import Path
@@ -18,7 +19,7 @@ import yaml
 from grainsim.configtools import ConfigError, Marks, apply_override, build, read_yaml, suggest, unstructure
 from grainsim.material import Material
 from grainsim.registry import registry
-from grainsim.validators import check_seed, greater_than, optional, positive
+from grainsim.validators import at_most, check_seed, greater_than, optional, positive
 
 
 @attrs.frozen
@@ -56,11 +57,11 @@ class RunConfig:
     1.22e-9 s for 0.1 um ice); the source runs up to 20 000 T_n."""
     max_steps: int | None = attrs.field(default=None, validator=optional(positive))
     """Cap on the number of steps (overrides max_time when smaller)."""
-    skin: float = attrs.field(default=0.2, validator=positive)
-    """Neighbour-list skin in units of R."""
+    skin: float = attrs.field(default=0.2, validator=attrs.validators.and_(positive, at_most(10.0)))
+    """Neighbour-list skin in units of R (at most 10: a wider list only grows, N^2 at worst)."""
     chunk_steps: int = attrs.field(default=1000, validator=positive)
     """Steps per jitted chunk; observers and progress run between chunks."""
-    max_overlap: float = attrs.field(default=0.05, validator=positive)
+    max_overlap: float = attrs.field(default=0.05, validator=attrs.validators.and_(positive, at_most(1.0)))
     """Largest overlap r_i + r_j - d between grains accepted in the input, in R
     (a JKR contact at rest overlaps by delta_0 = 0.010 R)."""
     energy_guard: float = attrs.field(default=10.0, validator=greater_than(1.0))
@@ -149,7 +150,8 @@ def load_config(source, overrides=None) -> Config:
         data, marks = read_yaml(source, "a grainsim config (YAML)")
         name = str(source)
     else:
-        data, marks = dict(source), Marks("<mapping>")
+        # A deep copy: --set overrides write into nested blocks, which are the caller's.
+        data, marks = copy.deepcopy(dict(source)), Marks("<mapping>")
         name = "<mapping>"
     for assignment in overrides or ():
         marks.overridden.add(apply_override(data, assignment))

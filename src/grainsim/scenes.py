@@ -99,8 +99,11 @@ class PairParams:
     """Impact parameter (y offset of grain 2) in units of R."""
 
     def __attrs_post_init__(self):
-        if self.separation is not None and self.offset > self.separation:
-            raise ValueError(f"offset ({self.offset:g} R) must not exceed separation ({self.separation:g} R)")
+        # Without a separation the grains sit at the contact's rest distance, at most 2 R.
+        separation = 2.0 if self.separation is None else self.separation
+        if self.offset > separation:
+            raise ValueError(f"offset ({self.offset:g} R) must not exceed separation ({separation:g} R"
+                             f"{'' if self.separation is not None else ', the rest distance at most'})")
 
 
 def build_pair(config) -> Scene:
