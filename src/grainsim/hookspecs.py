@@ -9,6 +9,11 @@ group, e.g. in its ``pyproject.toml``::
 and implements one or more of these hooks with ``@grainsim.hookimpl``. The
 built-in models register exactly the same way. Hooks are called once, when
 the registry is built; none is ever called inside the time-step loop.
+
+Any parameter class (of a model, generator or observer) may define
+``check_config(self, config)``, raising :class:`grainsim.validators.FieldError`
+when a value does not fit the rest of the config; it runs when the config is
+loaded (:mod:`grainsim.checks`).
 """
 
 import pluggy
@@ -31,7 +36,9 @@ def grainsim_generators():
     """Return a list of :class:`grainsim.generators.Generator` records.
 
     A generator builds an aggregate (positions, radii, contacts) from its
-    parameters and a seed.
+    parameters and a seed. Its record's ``grains`` says, before anything is
+    made, how many grains it will make: the memory check refuses a scene too
+    large for the machine with it (a generator without it is not checked).
     """
 
 
@@ -41,4 +48,7 @@ def grainsim_observers():
 
     An observer reads the simulation state between jitted chunks of steps and
     contributes keys to ``summary.json``; it runs only if a config names it.
+    One that keeps anything between observations implements ``state()`` and
+    ``restore()`` (:class:`grainsim.observers.Observer`): checkpoints save it as
+    data, and ``restore`` checks what a checkpoint from elsewhere gives back.
     """

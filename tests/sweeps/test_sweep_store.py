@@ -136,6 +136,17 @@ def test_stale_running_rows_are_released_or_adopted(tmp_path, spec):
         assert row["status"] == "done" and row["sticking_efficiency"] == 0.25 and row["attempts"] == 1
 
 
+@pytest.mark.parametrize("text", ["[1, 2]", "[" * 100000 + "]" * 100000, "not json"])
+def test_a_summary_that_is_no_json_object_is_not_adopted(tmp_path, spec, text):
+    """A run directory's summary.json may come from elsewhere: anything but a JSON object runs again."""
+    out = tmp_path / "out"
+    point = spec.points[0].point_id
+    run_dir(out, point).mkdir(parents=True)
+    (run_dir(out, point) / "summary.json").write_text(text)
+    report, backend = run(spec, out, fake_summary)
+    assert report.adopted == 0 and point in backend.submitted
+
+
 def test_lost_runs_are_handed_out_again_then_failed(tmp_path, spec):
     out = tmp_path / "out"
     victim = spec.points[2].point_id
