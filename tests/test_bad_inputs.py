@@ -108,6 +108,15 @@ def sweep_file(tmp: Path, text: str) -> str:
     return write(tmp, "s.yaml", "base: base.yaml\n" + text)
 
 
+def run_with(*flags, data=PAIR):
+    """A case: ``grainsim run`` of ``data`` (a config) with ``flags``."""
+    return lambda tmp, _: ["run", config(tmp, data), *flags]
+
+
+def one_aggregate(**spec) -> dict:
+    return {"collision": {"aggregates": [spec]}}
+
+
 def ci_out_of_range(ci):
     ci[0] = 10**6
     return ci
@@ -134,7 +143,7 @@ CASES = {
                         "--quiet", "--out", str(tmp / "o")],
         2, r"c.yaml:2:7: pair: the tag tag:yaml.org,2002:python/object/apply:os.system is not accepted"),
     "YAML python tag in a --set value": (
-        lambda tmp, _: ["run", config(tmp, PAIR), "--set", "pair.velocity=!!python/name:os.system", "--quiet"],
+        run_with("--set", "pair.velocity=!!python/name:os.system", "--quiet"),
         2, r"--set pair.velocity: pair.velocity: expected a number, got '!!python/name:os.system'"),
     # -- damaged, foreign or mismatched checkpoints
     "truncated checkpoint": (resume_case(lambda d, tmp: truncate(d / "checkpoint.npz", 0.5)), 2,
@@ -189,11 +198,11 @@ CASES = {
                            r"c.yaml:2:1: .*not valid YAML: but found another document"),
     "YAML syntax error": (lambda tmp, _: ["run", config(tmp, "scene: [pair\n"), "--quiet"], 2, r"c.yaml:2:1: .*not valid YAML"),
     "--set value nested 20 000 deep": (
-        lambda tmp, _: ["run", config(tmp, PAIR), "--set", "pair.velocity=" + "[" * 20000 + "]" * 20000, "--quiet"],
+        run_with("--set", "pair.velocity=" + "[" * 20000 + "]" * 20000, "--quiet"),
         2, r"--set pair.velocity: pair.velocity: expected a number, got '\[\[\[.*\(40002 characters\)"),
-    "--set with an empty key part": (lambda tmp, _: ["run", config(tmp, PAIR), "--set", "run..dt=1", "--quiet"], 2,
+    "--set with an empty key part": (run_with("--set", "run..dt=1", "--quiet"), 2,
                                      r"'run..dt' is not a dotted key \(an empty part\)"),
-    "--set below a value": (lambda tmp, _: ["run", config(tmp, PAIR), "--set", "run.max_time.x=1", "--quiet"], 2,
+    "--set below a value": (run_with("--set", "run.max_time.x=1", "--quiet"), 2,
                             r"cannot set a key below run.max_time, which is not a mapping"),
     "sweep file with duplicate keys": (lambda tmp, _: ["sweep", sweep_file(tmp, "mode: zip\nmode: zip\n")], 2,
                                        r"s.yaml:3:1: mode: appears twice"),
@@ -204,78 +213,76 @@ CASES = {
             f"  pair.{k}: {list(range(1, 101))}\n" for k in ("velocity", "spin", "radius_ratio", "offset")))],
         2, r"the axes make 100000000 points, more than the 20000"),
     # -- values out of range
-    "negative run.dt": (lambda tmp, _: ["run", config(tmp, PAIR), "--set", "run.dt=-1e-12", "--quiet"], 2,
+    "negative run.dt": (run_with("--set", "run.dt=-1e-12", "--quiet"), 2,
                         r"run.dt: dt must be a finite number > 0, got -1e-12"),
-    "negative snapshot time": (lambda tmp, _: ["run", config(tmp, pair(observers={"snapshots": {"times": [-1]}}))], 2,
+    "negative snapshot time": (run_with(data=pair(observers={"snapshots": {"times": [-1]}})), 2,
                                r"observers.snapshots.times: times must be finite times >= 0"),
-    "snapshot times out of order": (lambda tmp, _: ["run", config(tmp, pair(observers={"snapshots": {"times": [5, 1]}}))],
+    "snapshot times out of order": (run_with(data=pair(observers={"snapshots": {"times": [5, 1]}})),
                                     2, r"times must be in increasing order"),
-    "snapshot time after the run": (lambda tmp, _: ["run", config(tmp, pair(observers={"snapshots": {"times": [0, 50]}}))],
+    "snapshot time after the run": (run_with(data=pair(observers={"snapshots": {"times": [0, 50]}})),
                                     2, r"observers.snapshots.times: after the end of the run \(run.max_time = 40\): 50"),
     "BCCA of 2^40 grains": (
-        lambda tmp, _: ["run", config(tmp, {"collision": {"aggregates": [{"generator": "bcca", "grains": 2**40}]}})],
+        run_with(data=one_aggregate(generator="bcca", grains=2**40)),
         2, r"collision: the scene is too large to run here: 2199023255552 grains would need about .* PB of memory"),
     "time step above the stability limit": (
-        lambda tmp, _: ["run", config(tmp, PAIR), "--set", "run.dt=1e-9", "--quiet"], 2,
+        run_with("--set", "run.dt=1e-9", "--quiet"), 2,
         r"run.dt: a time step of 1e-09 s is at or above the stability limit T/pi"),
     "time-step factor above the stability limit": (
-        lambda tmp, _: ["run", config(tmp, PAIR), "--set", "run.dt_factor=0.5", "--quiet"], 2,
+        run_with("--set", "run.dt_factor=0.5", "--quiet"), 2,
         r"run.dt_factor: a time step of .* is at or above the stability limit"),
-    "NaN": (lambda tmp, _: ["run", config(tmp, PAIR), "--set", "pair.velocity=.nan"], 2,
+    "NaN": (run_with("--set", "pair.velocity=.nan"), 2,
             r"pair.velocity: expected a finite number, got nan"),
-    "infinity written out": (lambda tmp, _: ["run", config(tmp, PAIR), "--set", "run.max_time=1e999"], 2,
+    "infinity written out": (run_with("--set", "run.max_time=1e999"), 2,
                              r"run.max_time: expected a finite number"),
-    "integer beyond 64 bits": (lambda tmp, _: ["run", config(tmp, PAIR), "--set", "run.chunk_steps=" + "9" * 30], 2,
+    "integer beyond 64 bits": (run_with("--set", "run.chunk_steps=" + "9" * 30), 2,
                                r"run.chunk_steps: expected an integer of at most 63 bits"),
-    "zero steps per chunk": (lambda tmp, _: ["run", config(tmp, PAIR), "--set", "run.chunk_steps=0"], 2,
+    "zero steps per chunk": (run_with("--set", "run.chunk_steps=0"), 2,
                              r"chunk_steps must be a finite number > 0"),
-    "negative seed": (lambda tmp, _: ["run", config(tmp, PAIR), "--set", "seed=-1"], 2,
+    "negative seed": (run_with("--set", "seed=-1"), 2,
                       r"seed: seed must be an integer in 0 .. 2\^63 - 1"),
     "generator seed beyond 63 bits": (
-        lambda tmp, _: ["run", config(tmp, {"collision": {"aggregates": [{"generator": "bcca", "grains": 16,
-                                                                          "seed": 2**64}]}})],
+        run_with(data=one_aggregate(generator="bcca", grains=16, seed=2**64)),
         2, r"collision.aggregates.0.seed: expected an integer of at most 63 bits"),
-    "fraction above 1": (lambda tmp, _: ["run", config(tmp, pair(contacts={"models": {"rough": {"f": 1.5}}}))], 2,
+    "fraction above 1": (run_with(data=pair(contacts={"models": {"rough": {"f": 1.5}}})), 2,
                          r"contacts.models.rough.f: f must lie in \(0, 1\]"),
-    "tolerance above 1": (lambda tmp, _: ["run", config(tmp, PAIR), "--set", "observers.outcome.approach_tolerance=2"],
+    "tolerance above 1": (run_with("--set", "observers.outcome.approach_tolerance=2"),
                           2, r"approach_tolerance must lie in \(0, 1\]"),
-    "energy guard below 1": (lambda tmp, _: ["run", config(tmp, PAIR), "--set", "run.energy_guard=0.5"], 2,
+    "energy guard below 1": (run_with("--set", "run.energy_guard=0.5"), 2,
                              r"energy_guard must be a finite number > 1"),
-    "offset beyond the separation": (lambda tmp, _: ["run", config(tmp, pair(pair={"separation": 2.0, "offset": 3.0}))],
+    "offset beyond the separation": (run_with(data=pair(pair={"separation": 2.0, "offset": 3.0})),
                                      2, r"pair: offset \(3 R\) must not exceed separation \(2 R\)"),
-    "gap of 10^300 R": (lambda tmp, _: ["run", config(tmp, {"collision": {"gap": 1e300}})], 2,
+    "gap of 10^300 R": (run_with(data={"collision": {"gap": 1e300}}), 2,
                         r"collision.gap: gap must be at most 1e\+06"),
     "rough site table of 10^6 per grain": (
-        lambda tmp, _: ["run", config(tmp, pair(contacts={"models": {"rough": {"max_sites": 10**6}}}))], 2,
+        run_with(data=pair(contacts={"models": {"rough": {"max_sites": 10**6}}})), 2,
         r"max_sites must be an integer in 1..64"),
     "unstable generator time step": (
-        lambda tmp, _: ["run", config(tmp, {"collision": {"aggregates": [{"generator": "compacted", "grains": 16,
-                                                                          "dt_factor": 1.0}]}})],
+        run_with(data=one_aggregate(generator="compacted", grains=16, dt_factor=1.0)),
         2, r"collision.aggregates.0.dt_factor: dt_factor must lie in \(0, 1/pi"),
-    "observer named twice": (lambda tmp, _: ["run", config(tmp, pair(observers=["energy", "energy"]))], 2,
+    "observer named twice": (run_with(data=pair(observers=["energy", "energy"])), 2,
                              r"observers.1: observer 'energy' is named twice"),
-    "checkpoint interval below zero": (lambda tmp, _: ["run", config(tmp, PAIR), "--checkpoint-every", "-5"], 2,
+    "checkpoint interval below zero": (run_with("--checkpoint-every", "-5"), 2,
                                        r"--checkpoint-every must be a time above 0"),
-    "checkpoint interval NaN": (lambda tmp, _: ["run", config(tmp, PAIR), "--checkpoint-every", "nan"], 2,
+    "checkpoint interval NaN": (run_with("--checkpoint-every", "nan"), 2,
                                 r"--checkpoint-every must be a time above 0 .* got nan"),
     "aggregate of 2^40 grains on the command line": (
         lambda tmp, _: ["aggregate", "make", "bcca", "--grains", str(2**40), "--out", str(tmp / "a.npz")], 2,
         r"--grains 1099511627776: 1099511627776 grains would need about"),
     "observer file outside the results": (
-        lambda tmp, _: ["run", config(tmp, pair(observers={"snapshots": {"file": "../../x.png", "times": [0]}}))], 2,
+        run_with(data=pair(observers={"snapshots": {"file": "../../x.png", "times": [0]}})), 2,
         r"observers.snapshots.file: file must be a plain file name"),
     "rich markup in a message": (lambda tmp, _: ["run", config(tmp, "scene: pair\n'[/x]': 1\n")], 2,
                                  r"\[/x\]: unknown key"),
     # -- files
     "aggregate file that does not exist": (
-        lambda tmp, _: ["run", config(tmp, {"collision": {"aggregates": [{"generator": "file", "path": "nowhere.npz"}]}})],
+        run_with(data=one_aggregate(generator="file", path="nowhere.npz")),
         2, r"collision.aggregates.0.path: nowhere.npz: no such file; expected an aggregate file"),
     "aggregate file that is not one": (
         lambda tmp, _: ["run", config(tmp, {"collision": {"aggregates": [{"generator": "file",
                                                                           "path": write(tmp, "a.npz", b"garbage")}]}})],
         2, r"collision.aggregates.0.path: .*a.npz: not an .npz archive"),
     "aggregate file that is a directory": (
-        lambda tmp, _: ["run", config(tmp, {"collision": {"aggregates": [{"generator": "file", "path": str(tmp)}]}})],
+        lambda tmp, _: ["run", config(tmp, one_aggregate(generator="file", path=str(tmp)))],
         2, r"collision.aggregates.0.path: .*: is a directory; expected an aggregate file"),
     "truncated aggregate file": (
         lambda tmp, run: (truncate(Path(shutil.copy(run / "final_state.npz", tmp / "a.npz")), 0.6),
