@@ -268,6 +268,11 @@ CASES = {
     "aggregate of 2^40 grains on the command line": (
         lambda tmp, _: ["aggregate", "make", "bcca", "--grains", str(2**40), "--out", str(tmp / "a.npz")], 2,
         r"--grains 1099511627776: 1099511627776 grains would need about"),
+    "constants of a grain of radius 0": (lambda tmp, _: ["constants", "--radius", "0"], 2,
+                                         r"usage error: --radius must be a positive number \(m\), got 0.0"),
+    "criterion for grains of radius 0": (
+        lambda tmp, _: ["criterion", "--beta", "0.7", "--velocity", "10", "--chain-grains", "10", "--radius", "0"], 2,
+        r"usage error: --radius must be a positive number"),
     "observer file outside the results": (
         run_with(data=pair(observers={"snapshots": {"file": "../../x.png", "times": [0]}})), 2,
         r"observers.snapshots.file: file must be a plain file name"),

@@ -82,7 +82,9 @@ def _cmd_plugins(args) -> int:
 
 def _cmd_constants(args) -> int:
     from grainsim.constants import constants
+    from grainsim.validators import positive_argument
 
+    positive_argument("--radius", args.radius, "m")
     values = constants(material=args.material, radius=args.radius, beta=args.beta, xi_c=args.xi_c)
     if args.json:
         print(json.dumps(values, indent=2))

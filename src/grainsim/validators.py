@@ -118,3 +118,12 @@ def at_most(limit: float):
             raise ValueError(f"{attribute.name} must be at most {limit:g}, got {value!r}")
 
     return check
+
+
+def positive_argument(flag: str, value: float, unit: str) -> float:
+    """A command-line number that must be finite and > 0; UsageError naming the flag otherwise."""
+    from grainsim.errors import UsageError
+
+    if not (math.isfinite(value) and value > 0):
+        raise UsageError(f"{flag} must be a positive number ({unit}), got {value!r}")
+    return value

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.distance import pdist
 
@@ -50,6 +50,8 @@ def test_centre_of_mass_equal_and_given_masses():
     assert np.allclose(agg.centre_of_mass(np.array([3.0, 1.0])), [1.0, 0.0])
 
 
+# No deadline: on a busy machine one example took 288 ms against hypothesis' default 200 ms.
+@settings(deadline=None)
 @given(angle=st.floats(-10.0, 10.0, allow_nan=False))
 def test_rotation_is_rigid_about_the_centre_of_mass(aggregate, angle):
     turned = aggregate.rotated(angle)

@@ -110,18 +110,12 @@ def _material(name: str):
     return MATERIALS[name]
 
 
-def _positive(flag: str, value: float, unit: str) -> float:
-    if not (math.isfinite(value) and value > 0):
-        raise UsageError(f"{flag} must be a positive number ({unit}), got {value!r}")
-    return value
-
-
 def _check_make_arguments(args) -> None:
     """What the generators would only find out later (or never: 2^40 grains): refused up front."""
     from grainsim.memory import too_large
-    from grainsim.validators import STABLE_DT_FACTOR, check_seed
+    from grainsim.validators import STABLE_DT_FACTOR, check_seed, positive_argument
 
-    _positive("--radius", args.radius, "m")
+    positive_argument("--radius", args.radius, "m")
     if args.grains < 1:
         raise UsageError(f"--grains must be at least 1, got {args.grains}")
     problem = too_large(args.grains)
@@ -132,8 +126,8 @@ def _check_make_arguments(args) -> None:
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     if args.generator == "compacted":
-        _positive("--growth-velocity", args.growth_velocity, "m/s")
-        _positive("--xi-c", args.xi_c, "m")
+        positive_argument("--growth-velocity", args.growth_velocity, "m/s")
+        positive_argument("--xi-c", args.xi_c, "m")
         if not 0 < args.dt_factor < STABLE_DT_FACTOR:
             raise UsageError(f"--dt-factor must lie in (0, 1/pi = {STABLE_DT_FACTOR:.4f}) (stability), got {args.dt_factor!r}")
 

@@ -121,6 +121,9 @@ def _cmd_plot(args) -> int:
 
 def _cmd_criterion(args) -> int:
     from grainsim.sweeps.criterion import criterion_report, format_report
+    from grainsim.validators import positive_argument
+
+    positive_argument("--radius", args.radius, "m")
 
     report = criterion_report(
         beta=args.beta, velocity=args.velocity, chain_grains=args.chain_grains, chain_length=args.chain_length,
