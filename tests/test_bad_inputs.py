@@ -1,7 +1,9 @@
 """Named bad inputs against the command line (issue 13), one test per input.
 
 Each is refused with exit status 2 (1 for a run that fails), one line on
-stderr that names what is wrong, no traceback, within 5 s. Most cases call
+stderr that names what is wrong, no traceback, within 5 s. (A run that fails,
+exit status 1 with where its last good state was saved, is
+tests/test_guards.py's.) Most cases call
 ``grainsim.cli.main`` in-process: it is the one place where the installed
 command catches errors, so the result is the same as in a subprocess without
 paying for the imports each time. ``test_refused_in_a_subprocess`` runs a
@@ -375,15 +377,6 @@ def test_rerun_of_the_same_config_replaces_its_results(tmp_path, run_dir):
     assert json.loads((out / "summary.json").read_text())["steps"] > 0
 
 
-def test_run_that_fails_exits_1_naming_the_saved_state(tmp_path, capsys):
-    unstable = {"scene": "pair", "pair": {"velocity": 1.0},
-                "contacts": {"touch": "linear", "models": {"linear": {"k": 50.0, "break_extension": 1.0e-3}}},
-                "run": {"dt": 6.0e-10, "max_time": 1.0e5, "chunk_steps": 4, "allow_unstable_dt": True}}
-    code, err, _ = _run_main(capsys, ["run", config(tmp_path, unstable), "--out", str(tmp_path / "o"), "--quiet"])
-    assert code == 1 and len(err.strip().splitlines()) == 1
-    assert "simulation stopped" in err and "last good state saved to" in err and "crash_checkpoint.npz" in err
-
-
 def test_a_bug_is_one_line_and_the_traceback_on_request(tmp_path, capsys, monkeypatch):
     import grainsim.config
 
@@ -417,9 +410,8 @@ def run_command(argv, tmp: Path, timeout: float = 120.0):
     return proc.returncode, out.read(), err.read(), usage.ru_utime + usage.ru_stime
 
 
-SUBPROCESS_CASES = ["checkpoint that is a pickle", "YAML alias bomb", "30 MB config", "BCCA of 2^40 grains",
-                    "--out naming an existing file", "sweep file that is not UTF-8", "aggregate file that does not exist",
-                    "truncated checkpoint", "results store that is not SQLite"]
+SUBPROCESS_CASES = ["checkpoint that is a pickle", "YAML alias bomb", "BCCA of 2^40 grains", "--out naming an existing file",
+                    "sweep file that is not UTF-8", "truncated checkpoint"]
 
 
 @pytest.mark.parametrize("name", SUBPROCESS_CASES)

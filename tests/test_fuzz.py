@@ -7,12 +7,13 @@ strings; truncated or byte-flipped aggregate files and checkpoints either
 load or raise InputError / ResumeError. Never another exception, and each
 example within the 5 s the issue allows a refusal (hypothesis' deadline).
 
-Load-only: nothing is compiled or run per example (the checkpoint's
-simulation is built once). The whole module runs in well under a minute
+Load-only: nothing is compiled or run, per example or at all (the
+checkpoint is written from a hand-made record); the file-level checks of a
+checkpoint are fuzzed here, the checks against a simulation are in
+tests/test_bad_inputs.py. The whole module runs in well under a minute
 (docs/security.md has the measured time).
 """
 
-import shutil
 import string
 from datetime import timedelta
 from pathlib import Path
@@ -23,11 +24,11 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from damage import checkpointed_run
 from grainsim import checkpoint
 from grainsim.aggregates import bcca, load_aggregate, save_aggregate
 from grainsim.config import load_config
 from grainsim.errors import ConfigError, InputError, ResumeError
+from grainsim.state import State
 from grainsim.sweeps.spec import load_sweep
 
 ROOT = Path(__file__).parent.parent
@@ -191,30 +192,37 @@ def test_damaged_aggregate_files_load_or_raise_input_error(data, aggregate_file,
 
 
 @pytest.fixture(scope="module")
-def checkpointed(work):
-    """A checkpoint, its config's digest and the simulation it goes into (built once)."""
-    from grainsim.api import Run
-
-    out = work / "run"
-    path = checkpointed_run(out)
-    config = load_config(out / "config.resolved.yaml")
-    shutil.copy(path, work / "original_checkpoint.npz")
-    return work / "original_checkpoint.npz", config.digest(), Run(config, None).sim
+def checkpoint_file(work):
+    """A checkpoint written by grainsim.checkpoint from a hand-made record: no run, nothing compiled."""
+    state = State.empty(np.zeros((2, 2)) + [[0.0, 0.0], [2e-7, 0.0]], np.zeros((2, 2)), np.zeros(2), np.zeros(2),
+                        np.full(2, 1e-7), np.full(2, 4e-18), n_slots=4)
+    frame = {"positions": state.pos.copy(), "radii": state.radius.copy(), "pairs": np.zeros((0, 2), dtype=np.int64),
+             "pair_kinds": np.array([], dtype="<U4"), "broken_sites": [], "time_label": "t = 0 $T_n$"}
+    record = checkpoint.RunRecord(
+        state=state, ledger=np.arange(5.0), extras=[np.zeros((2, 8, 2)), np.zeros(2, dtype=np.int64)],
+        reference_energy=1e-17, initial_kinetic=2e-17, energy_scale=3e-17, wall_seconds=1.5,
+        phase_seconds={"steps": 1.0}, observers={"energy": {"rows": [{"step": 0, "time_s": 0.0}]},
+                                                 "snapshots": {"frames": [frame]}},
+    )
+    path = work / "original_checkpoint.npz"
+    checkpoint.write(path, record, "digest")
+    return path
 
 
 @FUZZ
 @given(data=st.data())
-def test_damaged_checkpoints_load_or_raise_resume_error(data, checkpointed, work):
-    original, digest, sim = checkpointed
-    path = _damaged(data, original, work / "checkpoint.npz")
+def test_damaged_checkpoints_load_or_raise_resume_error(data, checkpoint_file, work):
+    path = _damaged(data, checkpoint_file, work / "checkpoint.npz")
     try:
-        record = checkpoint.read(path, digest).record(sim)
+        saved = checkpoint.read(path, "digest")
     except ResumeError:
         return
-    # What got through is the original, byte for byte where it matters.
-    assert np.array_equal(record.state.pos, checkpoint.read(original, digest).record(sim).state.pos)
+    # What got through (a flipped byte in zip metadata nobody reads) holds the original arrays.
+    original = checkpoint.read(checkpoint_file, "digest").members
+    assert set(saved.members) == set(original)
+    assert all(np.array_equal(saved.members[name], original[name]) for name in original)
 
 
-def test_the_undamaged_checkpoint_loads(checkpointed):
-    original, digest, sim = checkpointed
-    assert checkpoint.read(original, digest).record(sim).state.steps > 0
+def test_the_undamaged_checkpoint_loads(checkpoint_file):
+    saved = checkpoint.read(checkpoint_file, "digest")
+    assert saved.header["observers"]["snapshots"]["frames"][0]["positions"] == {"array": "observer.0"}

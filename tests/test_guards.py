@@ -56,4 +56,5 @@ def test_cli_reports_divergence_with_exit_1_and_the_saved_state(tmp_path, capsys
     path.write_text(yaml.safe_dump(UNSTABLE))
     assert main(["run", str(path), "--out", str(tmp_path / "o"), "--quiet"]) == 1
     err = capsys.readouterr().err
-    assert "simulation stopped" in err and "crash_checkpoint.npz" in err
+    assert "simulation stopped" in err and "last good state saved to" in err and "crash_checkpoint.npz" in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err

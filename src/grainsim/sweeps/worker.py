@@ -52,13 +52,15 @@ def run_point(task: dict) -> dict:
             log.write(json.dumps({"started": started, "host": info["host"], "pid": info["pid"]}) + "\n")
         from grainsim.api import run
         from grainsim.config import load_config
+        from grainsim.outdir import LOCK
 
         config = load_config(task["config"])
         result = run(config, out=out)
         info["summary"] = result.summary
         if temporary is not None:
             info["files"] = {
-                path.relative_to(out).as_posix(): path.read_bytes() for path in sorted(out.rglob("*")) if path.is_file()
+                path.relative_to(out).as_posix(): path.read_bytes() for path in sorted(out.rglob("*"))
+                if path.is_file() and path.name != LOCK
             }
     except BaseException as exc:  # noqa: BLE001 - every failure goes to the store
         if isinstance(exc, (KeyboardInterrupt, SystemExit)):
