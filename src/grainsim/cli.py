@@ -1,4 +1,4 @@
-"""The ``grainsim`` command line: run, plugins, constants, aggregate."""
+"""The ``grainsim`` command line: run, plugins, constants, aggregate, sweep, plot, criterion, validation."""
 
 from __future__ import annotations
 
@@ -106,6 +106,9 @@ def parser() -> argparse.ArgumentParser:
     from grainsim.sweeps.commands import add_sweep_parsers
 
     add_sweep_parsers(sub)
+    from grainsim.validation.commands import add_validation_parser
+
+    add_validation_parser(sub)
     return p
 
 

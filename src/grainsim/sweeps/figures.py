@@ -29,6 +29,7 @@ import numpy as np
 
 from grainsim.configtools import suggest
 from grainsim.io import atomic_output
+from grainsim.sweeps.fits import PowerLaw, power_law_fit
 from grainsim.sweeps.spec import get_dotted
 from grainsim.sweeps.store import open_store
 
@@ -215,25 +216,55 @@ def _need(runs: list[Run], key: str, observer: str, figure: str) -> None:
         raise ValueError(f"figure {figure} needs the summary key {key!r} (observer {observer!r}), which no run has")
 
 
+@attrs.frozen
+class Panel:
+    """One panel of a line figure: the summary ``key`` it needs (of ``observer``), its y label,
+    and optionally how to read y from a run (default: the key's value), a log y axis and a
+    horizontal reference line."""
+
+    key: str
+    label: str
+    observer: str
+    y: Callable[[Run], float | None] | None = None
+    log_y: bool = False
+    line: float | None = None
+
+    def y_of(self, run: Run) -> float | None:
+        return self.y(run) if self.y is not None else summary_value(run, self.key)
+
+
+def _draw_series(ax, stats: dict[tuple, list[Stat]], series_facts, **style) -> int:
+    """One errorbar line per series of ``stats``; returns the number of points drawn."""
+    label = style.pop("label", None)
+    style = {"marker": "o", "ms": 4, "capsize": 3, "lw": 1.2, **style}
+    for series, points in stats.items():
+        ax.errorbar([p.x for p in points], [p.mean for p in points], yerr=[p.std for p in points],
+                    label=label or _series_label(series_facts, series), **style)
+    return sum(len(p) for p in stats.values())
+
+
 def _line_panels(runs, figure, x_of, x_label, panels, x_facts, ignore=(), log_x=False, title=""):
-    """One panel per (summary key, label, observer); one line per series; error bars = std."""
-    for key, _, observer in panels:
-        _need(runs, key, observer, figure)
+    """One panel per :class:`Panel` (or (summary key, label, observer)); one line per series;
+    error bars = std."""
+    panels = [p if isinstance(p, Panel) else Panel(*p) for p in panels]
+    for panel in panels:
+        _need(runs, panel.key, panel.observer, figure)
     facts = [f for f in varying(runs) if f not in ignore]
     series_facts = [f for f in facts if f not in x_facts]
     point_facts = sorted(set(facts) | set(x_facts), key=FACTS.index)
     fig, axes = _new_figure(len(panels))
     n_points = 0
-    for ax, (key, label, _) in zip(axes[0], panels):
-        stats = group_stats(runs, x_of, lambda r, k=key: summary_value(r, k), series_facts, point_facts)
-        for series, points in stats.items():
-            ax.errorbar([p.x for p in points], [p.mean for p in points], yerr=[p.std for p in points],
-                        marker="o", ms=4, capsize=3, lw=1.2, label=_series_label(series_facts, series))
-        n_points = max(n_points, sum(len(p) for p in stats.values()))
+    for ax, panel in zip(axes[0], panels):
+        stats = group_stats(runs, x_of, panel.y_of, series_facts, point_facts)
+        n_points = max(n_points, _draw_series(ax, stats, series_facts))
         ax.set_xlabel(x_label)
-        ax.set_ylabel(label)
+        ax.set_ylabel(panel.label)
         if log_x:
             ax.set_xscale("log")
+        if panel.log_y:
+            ax.set_yscale("log")
+        if panel.line is not None:
+            ax.axhline(panel.line, color="k", ls="--", lw=0.8)
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=7)
     fig.suptitle(title or figure, fontsize=10)
@@ -275,10 +306,7 @@ def fig_ek_sint(runs, args):
     for ax, (key, label, _) in zip(flat, panels):
         stats = group_stats(runs, lambda r: summary_value(r, "E_k_over_E_sint"),
                             lambda r, k=key: summary_value(r, k), series_facts, point_facts)
-        for series, points in stats.items():
-            ax.errorbar([p.x for p in points], [p.mean for p in points], yerr=[p.std for p in points],
-                        marker="o", ms=4, capsize=3, lw=1.2, label=_series_label(series_facts, series))
-        n_points = max(n_points, sum(len(p) for p in stats.values()))
+        n_points = max(n_points, _draw_series(ax, stats, series_facts))
         ax.set_xscale("log")
         ax.set_xlabel("E_k / E_sint")
         ax.set_ylabel(label)
@@ -289,8 +317,7 @@ def fig_ek_sint(runs, args):
         stats = group_stats(runs, lambda r: summary_value(r, "E_k_over_E_sint"),
                             lambda r, m=mode: summary_value(r, f"broken_necks_per_grain.{m}"), [], point_facts)
         points = sorted((p for ps in stats.values() for p in ps), key=lambda p: p.x)
-        ax.errorbar([p.x for p in points], [p.mean for p in points], yerr=[p.std for p in points],
-                    marker="o", ms=3, capsize=2, lw=0, elinewidth=1, label=mode)
+        _draw_series(ax, {(): points}, [], ms=3, capsize=2, lw=0, elinewidth=1, label=mode)
     ax.set_xscale("log")
     ax.set_xlabel("E_k / E_sint")
     ax.set_ylabel("necks broken per grain, by mode")
@@ -318,9 +345,7 @@ def fig_energy_vs_beta(runs, args):
     nrows = math.ceil(len(panels) / ncols)
     fig, axes = _new_figure(ncols, nrows, width=5.0, height=3.8)
     flat = list(axes.flat)
-    import matplotlib
-
-    colours = matplotlib.colormaps["tab10"]
+    colours = _colours()
     for ax, (key, panel_runs) in zip(flat, sorted(panels.items(), key=lambda kv: json.dumps(kv[0], default=str))):
         betas = sorted({r.facts["beta"] for r in panel_runs})
         width = 0.6 * (min(np.diff(betas)) if len(betas) > 1 else 0.1)
@@ -427,13 +452,11 @@ def fig_criterion(runs, args):
     fig, axes = _new_figure(2)
     panels = [
         (lambda r: summary_value(r, "sticking_efficiency"), "measured sticking efficiency"),
-        (lambda r: 1.0 if r.summary.get("outcome") == "bouncing" else 0.0, "measured fraction of bouncing runs"),
+        (bouncing, "measured fraction of bouncing runs"),
     ]
     for ax, (y_of, label) in zip(axes[0], panels):
         stats = group_stats(runs, lambda r: ratios[id(r)][0], y_of, series_facts, facts or ["velocity"])
-        for series, points in stats.items():
-            ax.errorbar([p.x for p in points], [p.mean for p in points], yerr=[p.std for p in points],
-                        marker="o", ms=4, capsize=3, lw=1.0, label=_series_label(series_facts, series))
+        _draw_series(ax, stats, series_facts, lw=1.0)
         ax.axvline(1.0, color="k", ls="--", lw=0.8)
         ax.set_xscale("log")
         ax.set_xlabel("predicted F_c / F_max (bouncing expected left of 1)")
@@ -442,6 +465,123 @@ def fig_criterion(runs, args):
     axes[0][0].legend(fontsize=7)
     fig.suptitle(f"analytic bouncing criterion beside the measured outcome ({'; '.join(hows)})", fontsize=10)
     return fig, f"{len(runs)} runs"
+
+
+def bouncing(run: Run) -> float | None:
+    """1 for a run that ended bouncing, 0 for another outcome, None without an outcome."""
+    outcome = run.summary.get("outcome")
+    return None if outcome is None else float(outcome == "bouncing")
+
+
+def fig_criterion_vs_beta(runs, args):
+    chain_length = getattr(args, "chain_length", None)
+    ratios = {id(r): predicted_ratio(r, chain_length) for r in runs}
+    runs = [r for r in runs if ratios[id(r)][0] is not None]
+    if not runs:
+        raise ValueError("figure criterion_vs_beta: no run has a beta, a velocity and a chain length the criterion can use")
+    hows = sorted({ratios[id(r)][1] for r in runs})
+    return _line_panels(
+        runs, "criterion_vs_beta", lambda r: r.facts["beta"], "beta",
+        [Panel("sticking_efficiency", "predicted F_c / F_max (bouncing below 1)", "fragments",
+               y=lambda r: ratios[id(r)][0], log_y=True, line=1.0),
+         Panel("outcome", "measured fraction of bouncing runs", "outcome", y=bouncing)],
+        x_facts=["beta"], title=f"analytic bouncing criterion against beta, beside the measured outcome ({'; '.join(hows)})",
+    )
+
+
+def fig_connected_vs_vc(runs, args):
+    return _line_panels(
+        runs, "connected_vs_vc", lambda r: r.facts["velocity"], "Vc (m/s)",
+        [("sticking_efficiency", "sticking efficiency at the end of the run", "fragments"),
+         ("connected_fraction_last_quarter", "fraction of the last quarter connected", "outcome")],
+        x_facts=["velocity"], log_x=True, title="end-of-run sticking efficiency beside the connected fraction of the last quarter",
+    )
+
+
+def fig_connected_vs_beta(runs, args):
+    return _line_panels(
+        runs, "connected_vs_beta", lambda r: r.facts["beta"], "beta",
+        [("sticking_efficiency", "sticking efficiency at the end of the run", "fragments"),
+         ("connected_fraction_last_quarter", "fraction of the last quarter connected", "outcome")],
+        x_facts=["beta"], title="end-of-run sticking efficiency beside the connected fraction of the last quarter",
+    )
+
+
+def fig_sticking_vc_eq_vg(runs, args):
+    runs = [r for r in runs if r.facts["vg"] is not None and r.facts["velocity"] is not None
+            and math.isclose(r.facts["vg"], r.facts["velocity"], rel_tol=1e-9)]
+    if not runs:
+        raise ValueError("figure sticking_vc_eq_vg needs runs of compacted aggregates colliding at their growth velocity (Vc = Vg)")
+    return _line_panels(
+        runs, "sticking_vc_eq_vg", lambda r: r.facts["velocity"], "Vc = Vg (m/s)",
+        [("sticking_efficiency", "sticking efficiency", "fragments"),
+         ("gyration_radius_R", "Rg of the largest fragment (R)", "fragments")],
+        x_facts=["velocity"], ignore=("vg",), log_x=True,
+        title="compacted aggregates colliding at their growth velocity",
+    )
+
+
+def necks_per_initial_neck(run: Run, mode: str) -> float | None:
+    """Necks broken in ``mode`` over the necks the run started with (its initial contacts, all
+    sintered); None for a run without sintering or without the counts."""
+    from grainsim.material import Material
+    from grainsim.scenes import unsintered_beta
+
+    material = Material(**run.config.get("material", {}))
+    beta0 = unsintered_beta(material, run.config.get("grains", {}).get("radius", 0.1e-6))
+    broken = get_dotted(run.summary, f"broken_necks.{mode}")
+    contacts, grains = run.summary.get("initial_mean_contacts_per_grain"), run.summary.get("grains")
+    if run.facts["beta"] is None or run.facts["beta"] <= beta0 * (1.0 + 1e-3) or broken is None or not contacts or not grains:
+        return None
+    return float(broken) / (contacts * grains / 2.0)
+
+
+def neck_fits(runs: list[Run]) -> dict[str, PowerLaw]:
+    """Per mode, the power law of broken necks per initial neck against E_k/E_sint, fitted over
+    the sintered runs (each run a point; runs with no neck broken in a mode cannot enter a
+    log-log fit and are counted in ``left_out``)."""
+    out = {}
+    for mode in NECK_MODES:
+        pairs = [(summary_value(r, "E_k_over_E_sint"), necks_per_initial_neck(r, mode)) for r in runs]
+        pairs = [(x, y) for x, y in pairs if x is not None and y is not None]
+        out[mode] = power_law_fit([x for x, _ in pairs], [y for _, y in pairs])
+    return out
+
+
+def fig_necks_vs_ek_sint(runs, args):
+    _need(runs, "broken_necks.rolling", "necks", "necks_vs_ek_sint")
+    _need(runs, "E_k_over_E_sint", "necks", "necks_vs_ek_sint")
+    runs = [r for r in runs if necks_per_initial_neck(r, "rolling") is not None]
+    if not runs:
+        raise ValueError("figure necks_vs_ek_sint needs sintered runs (beta above beta_0)")
+    point_facts = sorted(set(varying(runs)) | {"beta", "velocity"}, key=FACTS.index)
+    fig, axes = _new_figure(1, width=6.0, height=4.4)
+    ax = axes[0][0]
+    fits = neck_fits(runs)
+    colours = _colours()
+    for c, mode in enumerate(NECK_MODES):
+        stats = group_stats(runs, lambda r: summary_value(r, "E_k_over_E_sint"),
+                            lambda r, m=mode: necks_per_initial_neck(r, m), [], point_facts)
+        points = sorted((p for ps in stats.values() for p in ps if p.mean > 0), key=lambda p: p.x)
+        fit = fits[mode]
+        _draw_series(ax, {(): points}, [], lw=0, elinewidth=1, color=colours(c), label=f"{mode}: {fit.describe('x')}")
+        if fit.ok:
+            xs = np.geomspace(min(p.x for p in points), max(p.x for p in points), 50)
+            ax.plot(xs, fit(xs), color=colours(c), lw=1.0, ls="--")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("E_k / E_sint, E_k = m Vc^2 / 4")
+    ax.set_ylabel("broken necks per initial neck")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.suptitle("broken necks per initial neck (points: mean +- std; dashed: power-law fits over the runs)", fontsize=9)
+    return fig, f"{len(runs)} runs"
+
+
+def _colours():
+    import matplotlib
+
+    return matplotlib.colormaps["tab10"]
 
 
 @attrs.frozen
@@ -458,6 +598,11 @@ FIGURES: dict[str, FigureSpec] = {
     "contacts_vs_vg": FigureSpec(fig_contacts_vs_vg, "mean contacts per grain of compacted aggregates against Vg"),
     "contacts_vs_ekroll": FigureSpec(fig_contacts_vs_ekroll, "mean contacts per grain against E_k/E_roll (E_k = m Vg^2/4)"),
     "criterion": FigureSpec(fig_criterion, "predicted F_c/F_max (SPEC section 7) against measured sticking efficiency and bouncing"),
+    "criterion_vs_beta": FigureSpec(fig_criterion_vs_beta, "predicted F_c/F_max and the measured fraction of bouncing runs against beta, a line per Vc"),
+    "connected_vs_vc": FigureSpec(fig_connected_vs_vc, "end-of-run sticking efficiency beside the connected fraction of the last quarter, against Vc"),
+    "connected_vs_beta": FigureSpec(fig_connected_vs_beta, "end-of-run sticking efficiency beside the connected fraction of the last quarter, against beta"),
+    "sticking_vc_eq_vg": FigureSpec(fig_sticking_vc_eq_vg, "compacted aggregates colliding at their growth velocity: sticking efficiency and Rg against Vc = Vg"),
+    "necks_vs_ek_sint": FigureSpec(fig_necks_vs_ek_sint, "broken necks per initial neck by mode against E_k/E_sint, with power-law fits"),
 }
 
 
@@ -466,7 +611,19 @@ def plot(directory: str | Path, figure: str, out: str | Path, where: list[str] |
     """Draw ``figure`` from the runs of sweep ``directory`` into PNG ``out``; returns a short description."""
     if figure not in FIGURES:
         raise ValueError(f"unknown figure {figure!r}{suggest(figure, FIGURES)}; figures: {', '.join(FIGURES)}")
-    runs = load_runs(directory, where)
-    fig, info = FIGURES[figure].draw(runs, attrs.make_class("Args", ["chain_length"])(chain_length))
+    return draw(load_runs(directory, where), figure, out, chain_length)
+
+
+def draw(runs: list[Run], figure: str, out: str | Path, chain_length: float | None = None) -> str:
+    """Draw ``figure`` from ``runs`` into PNG ``out``; returns a short description.
+    Raises ValueError (naming what is missing) when the runs cannot make the figure."""
+    if not runs:
+        raise ValueError(f"figure {figure}: no finished runs")
+    fig, info = FIGURES[figure].draw(runs, _Args(chain_length))
     _save(fig, out)
     return info
+
+
+@attrs.frozen
+class _Args:
+    chain_length: float | None = None

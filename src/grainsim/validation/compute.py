@@ -1,0 +1,119 @@
+"""The compute section: measured cost of the campaigns and what is left (issue 12, part 3).
+
+Costs come from ``run_seconds`` (a run's wall time in its worker; each worker
+is one single-threaded run, so a run costs its wall time in core-seconds).
+Runs of one *point type* (campaign, aggregate generator, beta: beta sets the
+time step, hence the number of steps) cost about the same; a type's median
+prices its unfinished runs, and a type with no finished run yet is priced at
+its campaign's median (marked ``~``), or not at all if the campaign has none.
+Unfinished means pending or running (a running run counts whole); failed runs
+are not counted (``--retry-failed`` runs them again).
+"""
+
+from __future__ import annotations
+
+import statistics
+from collections import defaultdict
+
+from grainsim.validation.campaigns import Campaign, Entry, runs_done
+from grainsim.validation.markdown import table
+
+WORKERS = 2
+"""Worker processes of the projection: this machine's two cores."""
+
+
+def point_type(e: Entry) -> tuple:
+    return (e.campaign, e.facts["generator"], e.facts["beta"])
+
+
+class Prices:
+    """Median seconds per point type and per campaign, from the finished runs."""
+
+    def __init__(self, entries: list[Entry]):
+        by_type, by_campaign = defaultdict(list), defaultdict(list)
+        for e in entries:
+            if e.done and e.seconds is not None:
+                by_type[point_type(e)].append(e.seconds)
+                by_campaign[e.campaign].append(e.seconds)
+        self.type = {k: statistics.median(v) for k, v in by_type.items()}
+        self.campaign = {k: statistics.median(v) for k, v in by_campaign.items()}
+
+    def of(self, e: Entry) -> tuple[float | None, bool]:
+        """(seconds, measured for its type) of a run: its own time when done."""
+        if e.done and e.seconds is not None:
+            return e.seconds, True
+        if point_type(e) in self.type:
+            return self.type[point_type(e)], True
+        return self.campaign.get(e.campaign), False
+
+
+def _unfinished(e: Entry) -> bool:
+    return e.status in ("pending", "running")
+
+
+def _hours(seconds: float) -> str:
+    return f"{seconds / 3600:.2f}"
+
+
+def cost(entries: list[Entry], prices: Prices) -> tuple[float, float, int]:
+    """(core-seconds spent, core-seconds to go, unfinished runs that could not be priced)."""
+    spent = sum(e.seconds or 0.0 for e in entries if e.done)
+    to_go, unpriced = 0.0, 0
+    for e in entries:
+        if _unfinished(e):
+            seconds, _ = prices.of(e)
+            if seconds is None:
+                unpriced += 1
+            else:
+                to_go += seconds
+    return spent, to_go, unpriced
+
+
+def compute_markdown(campaigns: list[Campaign], figures: list[tuple[str, list[Entry]]]) -> str:
+    """Per point type, per campaign and per figure (``figures``: label and the runs it uses)."""
+    entries = [e for c in campaigns for e in c.entries]
+    if not entries:
+        return "No campaign results yet."
+    prices = Prices(entries)
+    types: dict[tuple, list[Entry]] = defaultdict(list)
+    for e in entries:
+        types[point_type(e)].append(e)
+    type_rows = []
+    for key in sorted(types, key=lambda k: (k[0], str(k[1]), k[2] or 0.0)):
+        group = types[key]
+        median = prices.type.get(key)
+        left = sum(_unfinished(e) for e in group)
+        _, to_go, _ = cost(group, prices)
+        mark = "" if median is not None else "~"
+        price = median if median is not None else prices.campaign.get(key[0])
+        type_rows.append([
+            key[0], key[1], "-" if key[2] is None else f"{key[2]:g}", runs_done(group).replace(" runs done", ""),
+            "-" if price is None else f"{mark}{price / 60:.1f}",
+            "-" if price is None else f"{mark}{WORKERS * 3600 / price:.1f}",
+            left, "-" if price is None and left else f"{mark}{to_go / WORKERS / 3600:.2f}",
+        ])
+    campaign_rows, total_go, total_unpriced = [], 0.0, 0
+    for c in campaigns:
+        spent, to_go, unpriced = cost(list(c.entries), prices)
+        total_go += to_go
+        total_unpriced += unpriced
+        counts = c.counts()
+        campaign_rows.append([c.name, runs_done(c.entries), counts.get("failed", 0), _hours(spent), _hours(to_go),
+                              _hours(to_go / WORKERS) + (f" (+{unpriced} runs unpriced)" if unpriced else "")])
+    figure_rows = []
+    for label, used in figures:
+        spent, to_go, unpriced = cost(used, prices)
+        figure_rows.append([label, runs_done(used), _hours(spent), _hours(spent + to_go)
+                            + (f" (+{unpriced} unpriced)" if unpriced else "")])
+    remaining = (f"Projected time to finish every campaign on {WORKERS} workers: {_hours(total_go / WORKERS)} h"
+                 + (f", plus {total_unpriced} runs of campaigns with no finished run to price them" if total_unpriced else "")
+                 + ".")
+    return "\n\n".join([
+        remaining,
+        table(["campaign", "aggregates", "beta", "runs done", "median run (min)", f"runs per hour on {WORKERS} workers",
+               "runs to go", f"hours to go on {WORKERS} workers"], type_rows, "lllrrrrr"),
+        table(["campaign", "runs", "failed", "core-hours spent", "core-hours to go", f"hours to go on {WORKERS} workers"],
+              campaign_rows, "llrrrr"),
+        "Core-hours per figure (a run that several figures use counts in each):",
+        table(["figure", "runs", "core-hours spent", "core-hours in all"], figure_rows, "llrr"),
+    ])

@@ -1,0 +1,101 @@
+"""``grainsim validation report``: every figure and table of docs/validation.md from the stores.
+
+Order: flush and read every store under the results directory
+(:mod:`.campaigns`), draw the figures (:mod:`.figureset`), build the tables
+(:mod:`.statements`, :mod:`.stoptable`, :mod:`.sensitivity`, :mod:`.compute`,
+:mod:`.progress`), and rewrite the generated sections of the document
+(:mod:`.markdown`), leaving its prose alone. Nothing here fails because a
+campaign is unfinished or missing: every section shows what exists.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import attrs
+
+from grainsim.io import atomic_write_text
+from grainsim.sweeps.figures import neck_fits
+from grainsim.validation.campaigns import Campaign, done_runs, find_campaigns
+from grainsim.validation.compute import compute_markdown
+from grainsim.validation.figureset import FigureResult, draw_all, figures_markdown
+from grainsim.validation.markdown import replace_sections, skeleton, table
+from grainsim.validation.progress import campaign_line, progress_markdown
+from grainsim.validation.sensitivity import sensitivity_table
+from grainsim.validation.statements import comparison, criteria_markdown
+from grainsim.validation.stoptable import stop_rule_table
+
+SECTIONS = {
+    "Progress": "progress",
+    "Figures": "figures",
+    "Agreement criteria": "criteria",
+    "Comparison with the source": "statements",
+    "Broken necks: power-law fits": "power_law",
+    "Stop rule": "stop_rule",
+    "Sensitivity": "sensitivity",
+    "Compute": "compute",
+}
+"""Heading of a new document -> name of its generated section."""
+NECK_FIT_FIGURE = "fig15_necks_vs_ek_sint.png"
+
+
+@attrs.frozen
+class Report:
+    doc: Path
+    campaigns: list[Campaign]
+    problems: list[str]
+    figures: list[FigureResult]
+    tally: dict[str, int]
+    stop_summary: str
+
+    def lines(self) -> list[str]:
+        """What the command prints."""
+        out = [campaign_line(c).replace("**", "") for c in self.campaigns] or ["no campaign stores found"]
+        out += self.problems
+        drawn = [f for f in self.figures if f.drawn]
+        out.append(f"figures: {len(drawn)} of {len(self.figures)} drawn"
+                   + (f" into {drawn[0].path.parent}" if drawn else ""))
+        out += [f"  {f.job.filename} not drawn: {f.note}" for f in self.figures if not f.drawn]
+        out.append("statements: " + ", ".join(f"{n} {k}" for k, n in self.tally.items()))
+        out.append(f"stop rule: {self.stop_summary}")
+        out.append(f"written: {self.doc}")
+        return out
+
+
+def power_law_markdown(result: FigureResult | None) -> str:
+    fits = neck_fits(done_runs(result.entries) if result else [])
+    sintered = max((fit.points + fit.left_out for fit in fits.values()), default=0)
+    if not any(fit.ok for fit in fits.values()):
+        return f"No fit yet: {sintered} finished sintered runs, too few with broken necks."
+    rows = [[mode, fit.exponent_text(3) if fit.ok else "-", f"{fit.prefactor:.3g}" if fit.ok else "-",
+             fit.points, fit.left_out] for mode, fit in fits.items()]
+    return (f"Fits of (necks broken in a mode) / (initial necks) = A (E_k / E_sint)^p, least squares in log-log over "
+            f"the {sintered} finished sintered runs of Fig. 15 (each run a point; +- the standard error of p).\n\n"
+            + table(["mode", "exponent p", "prefactor A", "runs in the fit", "runs with none broken (left out)"],
+                    rows, "lrrrr"))
+
+
+def report(results: str | Path = "validation", doc: str | Path = "docs/validation.md",
+           figures: str | Path = "docs/figures/validation") -> Report:
+    """Regenerate every figure and table of ``doc`` from the campaign stores under ``results``."""
+    doc = Path(doc)
+    campaigns, problems = find_campaigns(results)
+    entries = [e for c in campaigns for e in c.entries]
+    drawn = draw_all(campaigns, figures)
+    statements, tally = comparison(entries)
+    stop_summary, stop_table = stop_rule_table(entries)
+    necks = next((f for f in drawn if f.job.filename == NECK_FIT_FIGURE), None)
+    sections = {
+        "progress": progress_markdown(campaigns, problems),
+        "figures": figures_markdown(drawn, doc),
+        "criteria": criteria_markdown(),
+        "statements": statements,
+        "power_law": power_law_markdown(necks),
+        "stop_rule": f"{stop_summary}\n\n{stop_table}",
+        "sensitivity": sensitivity_table(entries),
+        "compute": compute_markdown(campaigns, [(f"{f.job.source}: {f.job.filename}", list(f.entries)) for f in drawn]),
+    }
+    text = doc.read_text() if doc.exists() else skeleton("Validation against the source study", SECTIONS)
+    atomic_write_text(doc, replace_sections(text, sections, doc))
+    return Report(doc, campaigns, problems, drawn, tally, stop_summary)
+

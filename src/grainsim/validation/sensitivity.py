@@ -1,0 +1,124 @@
+"""The sensitivity table: how much each modelling choice moves the outcome (issue 12, part 5).
+
+A sensitivity campaign (any store named ``sensitivity*``; several are pooled)
+runs a few *cases* (beta, Vc) at several seeds, each with the default model
+and with one choice changed at a time. No naming convention is needed: for a
+case and seed, the *default point* is the one whose resolved config differs
+from the others' in the fewest keys in total (the centre of the star of
+one-change points; ties: the first in the sweep), and each other point's
+*choice* is the set of config keys in which it differs from that default,
+read from the resolved configs stored with the rows. Per (case, choice) the
+table gives the mean change, over the seeds where both runs are done, of the
+sticking efficiency and of each energy channel, with its standard deviation.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from typing import Any
+
+from grainsim.sweeps.figures import ENERGY_CHANNELS
+from grainsim.validation.campaigns import Entry, runs_done
+from grainsim.validation.markdown import table
+from grainsim.validation.spread import Spread, spread_text
+
+SHORT = {
+    "rolling_friction": "roll", "sliding_friction": "slide", "break_nonsintered": "break JKR",
+    "break_sintered_rolling": "neck roll", "break_sintered_sliding": "neck slide",
+    "break_sintered_stretching": "neck stretch", "elastic": "elastic", "kinetic": "kinetic",
+    "contact_formation": "formation",
+}
+IGNORED = ("seed",)
+"""Keys that tell runs of one point apart rather than choices."""
+
+
+def flat(data: Any, prefix: str = "") -> dict[str, Any]:
+    """Dotted key -> leaf value of nested mappings and lists (lists by index)."""
+    if isinstance(data, dict):
+        items = data.items()
+    elif isinstance(data, list):
+        items = ((str(i), v) for i, v in enumerate(data))
+    else:
+        return {prefix[:-1]: data}
+    out: dict[str, Any] = {}
+    for key, value in items:
+        if isinstance(value, (dict, list)) and value:
+            out.update(flat(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def differences(a: dict, b: dict) -> dict[str, tuple]:
+    """Config key -> (value in a, value in b) for every key where the resolved configs differ."""
+    fa, fb = flat(a), flat(b)
+    return {k: (fa.get(k), fb.get(k)) for k in sorted(set(fa) | set(fb))
+            if k.split(".")[0] not in IGNORED and fa.get(k) != fb.get(k)}
+
+
+def default_point(group: list[Entry]) -> Entry:
+    """The point of ``group`` (one case and seed) that differs from the others in the fewest keys."""
+    def distance(e: Entry) -> int:
+        return sum(len(differences(e.config, other.config)) for other in group if other is not e)
+
+    return min(group, key=lambda e: (distance(e), e.campaign, e.idx))
+
+
+def _value(v) -> str:
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def choice_label(diff: dict[str, tuple]) -> str:
+    return "; ".join(f"{k}: {_value(a)} -> {_value(b)}" for k, (a, b) in diff.items())
+
+
+def _channels(summary: dict) -> dict[str, float | None]:
+    fractions = summary.get("energy_fractions") or {}
+    out = {"sticking_efficiency": summary.get("sticking_efficiency")}
+    out.update({ch: fractions.get(ch) for ch, _ in ENERGY_CHANNELS})
+    return out
+
+
+def sensitivity_table(entries: list[Entry]) -> str:
+    """The sensitivity table (Markdown) of the ``sensitivity*`` campaigns among ``entries``."""
+    unique: dict[str, Entry] = {}
+    for e in (e for e in entries if e.campaign.startswith("sensitivity")):
+        if e.point_id not in unique or (e.done and not unique[e.point_id].done):
+            unique[e.point_id] = e
+    if not unique:
+        return "No sensitivity campaign yet (a store named `sensitivity*` under the results directory)."
+    groups: dict[tuple, list[Entry]] = defaultdict(list)
+    for e in unique.values():
+        groups[(e.facts["beta"], e.facts["velocity"], e.facts["xi_c"], e.seed)].append(e)
+    # (case, choice) -> list of (default summary, point summary) per seed; and the default's runs
+    deltas: dict[tuple, list[tuple[dict, dict]]] = defaultdict(list)
+    seeds: dict[tuple, list[Entry]] = defaultdict(list)
+    defaults: dict[tuple, list[Entry]] = defaultdict(list)
+    for (beta, velocity, xi_c, _), group in groups.items():
+        case = (beta, velocity, xi_c)
+        base = default_point(group)
+        defaults[case].append(base)
+        for e in group:
+            if e is base:
+                continue
+            key = (case, choice_label(differences(base.config, e.config)))
+            seeds[key].append(e)
+            if e.done and base.done:
+                deltas[key].append((_channels(base.summary), _channels(e.summary)))
+    names = ["sticking_efficiency"] + [ch for ch, _ in ENERGY_CHANNELS]
+    rows = []
+    for case in sorted(defaults, key=lambda c: tuple(x or 0.0 for x in c)):
+        beta, velocity, xi_c = case
+        label = f"beta {beta:g}, {velocity:g} m/s" + ("" if xi_c is None else f", xi_c {xi_c * 1e10:g} A")
+        runs = [e for e in defaults[case] if e.done]
+        absolute = [Spread.of(_channels(e.summary)[n] for e in runs) for n in names]
+        rows.append([label, "default (absolute values)", runs_done(defaults[case])]
+                    + [spread_text(s) for s in absolute])
+        for key in sorted(k for k in seeds if k[0] == case):
+            pairs = deltas[key]
+            changes = [Spread.of(None if b[n] is None or a[n] is None else b[n] - a[n] for a, b in pairs)
+                       for n in names]
+            rows.append([label, key[1], f"{len(pairs)} of {len(seeds[key])} seeds"]
+                        + [spread_text(s, signed=True) for s in changes])
+    headers = ["case", "choice (default -> changed)", "runs", "SE"] + [SHORT[ch] for ch, _ in ENERGY_CHANNELS]
+    return table(headers, rows, "lll" + "r" * len(names))
