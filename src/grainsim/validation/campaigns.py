@@ -28,20 +28,20 @@ class WalFlush:
     """What ``PRAGMA wal_checkpoint(TRUNCATE)`` did to one store."""
 
     path: Path
+    wal: bool
+    """Whether the store is in WAL mode (a sweep's store is)."""
     busy: bool
     """True when a reader or writer kept the checkpoint from finishing (the main file then
     lacks the last transactions; run the report again)."""
-    frames: int
-    """Frames the log held (-1: the store is not in WAL mode)."""
-    copied: int
-    """Frames copied into the main file."""
+    log_bytes: int
+    """Size of the write-ahead log before the flush."""
 
     def describe(self) -> str:
-        if self.frames < 0:
+        if not self.wal:
             return "no write-ahead log"
         if self.busy:
-            return f"write-ahead log NOT fully flushed (busy: {self.copied} of {self.frames} frames copied)"
-        return f"write-ahead log flushed ({self.frames} frames)"
+            return "write-ahead log NOT fully flushed (the store was busy: run the report again)"
+        return f"write-ahead log flushed ({self.log_bytes / 1024:.0f} kB)"
 
 
 def flush_wal(path: str | Path, timeout: float = 30.0) -> WalFlush:
@@ -50,12 +50,14 @@ def flush_wal(path: str | Path, timeout: float = 30.0) -> WalFlush:
     Safe while a sweep writes the store: the checkpoint waits (up to ``timeout`` s) for the
     writer's transaction to end, and what it copies are committed transactions only.
     """
+    log = Path(f"{path}-wal")
+    size = log.stat().st_size if log.exists() else 0
     conn = sqlite3.connect(path, timeout=timeout)
     try:
-        busy, frames, copied = conn.execute("PRAGMA wal_checkpoint(TRUNCATE)").fetchone()
+        busy, frames, _ = conn.execute("PRAGMA wal_checkpoint(TRUNCATE)").fetchone()
     finally:
         conn.close()
-    return WalFlush(Path(path), bool(busy), int(frames), int(copied))
+    return WalFlush(Path(path), frames != -1, bool(busy), size)
 
 
 @attrs.frozen

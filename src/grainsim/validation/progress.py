@@ -14,11 +14,13 @@ def point_label(entry: Entry) -> str:
                      for k, v in json.loads(entry.point).items()) or "(the base config)"
 
 
-def campaign_line(c: Campaign) -> str:
+def campaign_line(c: Campaign, flush: bool = False) -> str:
+    """'**bcca**: 12 of 260 runs done (2 running)'; with ``flush`` (or when the flush did not
+    finish) what the WAL flush did."""
     counts = c.counts()
     extra = ", ".join(f"{counts[k]} {k}" for k in ("running", "failed") if counts.get(k))
     return (f"**{c.name}**: {counts['done']} of {len(c.entries)} runs done" + (f" ({extra})" if extra else "")
-            + f"; {c.flush.describe()}")
+            + (f"; {c.flush.describe()}" if flush or c.flush.busy else ""))
 
 
 def progress_markdown(campaigns: list[Campaign], problems: list[str]) -> str:

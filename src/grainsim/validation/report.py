@@ -50,7 +50,7 @@ class Report:
 
     def lines(self) -> list[str]:
         """What the command prints."""
-        out = [campaign_line(c).replace("**", "") for c in self.campaigns] or ["no campaign stores found"]
+        out = [campaign_line(c, flush=True).replace("**", "") for c in self.campaigns] or ["no campaign stores found"]
         out += self.problems
         drawn = [f for f in self.figures if f.drawn]
         out.append(f"figures: {len(drawn)} of {len(self.figures)} drawn"

@@ -1,0 +1,100 @@
+"""The store side of the report: the WAL flush that makes a committed results.sqlite complete,
+the default point of a sensitivity case, and the power-law fit."""
+
+import json
+import shutil
+import sqlite3
+
+import numpy as np
+import pytest
+
+from validation_helpers import bcca_summary, key_of, make_campaign
+from grainsim.sweeps.fits import power_law_fit
+from grainsim.validation.campaigns import flush_wal, load_campaign
+from grainsim.validation.sensitivity import default_point, differences
+
+
+def done_rows(path) -> int:
+    conn = sqlite3.connect(path)
+    try:
+        return conn.execute("SELECT COUNT(*) FROM runs WHERE status = 'done'").fetchone()[0]
+    except sqlite3.OperationalError:
+        return 0   # not even the table: it is still in the log
+    finally:
+        conn.close()
+
+
+def test_wal_flush_makes_the_main_file_complete_while_the_sweep_writes(tmp_path):
+    """A sweep's store keeps its recent transactions in results.sqlite-wal; a copy of the main
+    file alone (what git would commit) misses them until the log is flushed, and the sweep
+    goes on writing after a flush."""
+    axes = {"sinter.beta": [0.7], "collision.velocity": [10.0, 30.0], "seed": [1, 2]}
+    out, store = make_campaign(tmp_path / "validation", "bcca", axes, bcca_summary,
+                               pending=lambda c: key_of(c) == (0.7, 30.0, 2), keep_open=True)
+    try:
+        main, wal = out / "results.sqlite", out / "results.sqlite-wal"
+        assert wal.stat().st_size > 0
+        shutil.copy(main, tmp_path / "before.sqlite")
+        assert done_rows(tmp_path / "before.sqlite") == 0
+
+        size = wal.stat().st_size
+        flushed = flush_wal(main)
+        assert flushed.wal and not flushed.busy and flushed.log_bytes == size
+        assert wal.stat().st_size == 0
+        shutil.copy(main, tmp_path / "after.sqlite")
+        assert done_rows(tmp_path / "after.sqlite") == 3
+
+        last = next(r for r in store.rows() if r["status"] == "pending")    # the sweep carries on
+        store.start(last["point_id"])
+        store.finish(last["point_id"], {"summary": bcca_summary(json.loads(last["config"])), "seconds": 5.0})
+        campaign = load_campaign(out)
+        assert campaign.counts()["done"] == 4 and not campaign.flush.busy
+    finally:
+        store.close()
+
+
+def test_load_campaign_reads_every_status(tmp_path):
+    axes = {"sinter.beta": [0.7], "collision.velocity": [10.0, 30.0], "seed": [1, 2]}
+    out = make_campaign(tmp_path / "validation", "bcca", axes, bcca_summary, pending=lambda c: c["seed"] == 2)
+    campaign = load_campaign(out)
+    assert campaign.counts() == {"done": 2, "running": 0, "pending": 2, "failed": 0}
+    done = [e for e in campaign.entries if e.done]
+    assert all(e.summary["outcome"] and e.seconds == 100.0 and e.facts["beta"] == 0.7 for e in done)
+    assert all(e.summary is None for e in campaign.entries if not e.done)
+    assert len({e.point for e in campaign.entries}) == 2            # seeds share a point
+
+
+def _entry(config, idx, campaign="sensitivity"):
+    from grainsim.validation.campaigns import Entry
+
+    return Entry(campaign, f"p{idx}", idx, "done", {}, config, {}, {}, 1.0)
+
+
+def test_default_point_is_the_centre_of_the_one_change_star():
+    base = {"seed": 1, "run": {"dt_factor": 0.02}, "sinter": {"shrinkage_law": "source", "beta": 0.7}}
+    geometric = {**base, "sinter": {"shrinkage_law": "geometric", "beta": 0.7}}
+    fine = {**base, "run": {"dt_factor": 0.01}}
+    finer = {**base, "run": {"dt_factor": 0.005}}
+    group = [_entry(geometric, 0), _entry(fine, 1), _entry(base, 2), _entry(finer, 3)]
+    assert default_point(group).config is base
+    assert differences(base, geometric) == {"sinter.shrinkage_law": ("source", "geometric")}
+    assert differences({**base, "seed": 2}, base) == {}                # seeds tell runs apart, not choices
+    assert default_point([_entry(fine, 4), _entry(base, 5)]).config is fine   # a tie: the first in the sweep
+
+
+def test_power_law_fit():
+    x = np.array([1.0, 3.0, 10.0, 30.0, 100.0])
+    fit = power_law_fit(x, 2e-3 * x**0.7)
+    assert fit.exponent == pytest.approx(0.7) and fit.prefactor == pytest.approx(2e-3)
+    assert fit.exponent_std == pytest.approx(0.0, abs=1e-12) and fit.points == 5 and fit.left_out == 0
+    # multiplicative noise e^(+-0.1) alternating: the slope's standard error is that of a line fit in log-log
+    noise = np.exp(0.1 * np.array([1, -1, 1, -1, 1]))
+    noisy = power_law_fit(np.append(x, 5.0), np.append(2e-3 * x**0.7 * noise, 0.0))
+    lx, ly = np.log(x), np.log(2e-3 * x**0.7 * noise)
+    slope, intercept = np.polyfit(lx, ly, 1)
+    residual = ly - slope * lx - intercept
+    std = np.sqrt(residual @ residual / 3 / np.sum((lx - lx.mean()) ** 2))
+    assert noisy.exponent == pytest.approx(slope) and noisy.exponent_std == pytest.approx(std) and std > 0.01
+    assert noisy.left_out == 1 and noisy.points == 5                  # the zero cannot enter a log-log fit
+    none = power_law_fit([1.0, 2.0], [0.0, 0.0])
+    assert not none.ok and none.left_out == 2 and none.describe() == "no fit"
