@@ -2,6 +2,8 @@
 
 import math
 
+import attrs
+
 import numpy as np
 import pytest
 
@@ -26,6 +28,8 @@ def fake(point):
         "outcome": "bouncing" if seed % 2 else "sticking",
         "E_k_over_E_sint": v**2 / beta**2 / 100, "initial_mean_contacts_per_grain": 2.0 + 0.02 * vg + 0.001 * seed,
         "broken_necks_per_grain": {"rolling": 0.1 * v, "sliding": 0.01 * v, "stretching": 0.001 * v},
+        "broken_necks": {"rolling": 3.2 * v, "sliding": 0.32 * v, "stretching": 0.032 * v}, "grains": 32,
+        "connected_fraction_last_quarter": 1.0 - 0.1 * seed,
         "energy_fractions": {"rolling_friction": 0.2, "sliding_friction": 0.1, "break_nonsintered": 0.05,
                              "break_sintered_rolling": 0.1 * beta, "break_sintered_sliding": 0.0,
                              "break_sintered_stretching": 0.0, "contact_formation": -0.05, "elastic": 0.1,
@@ -76,7 +80,8 @@ def test_means_and_standard_deviations(bcca):
     assert len(figures.load_runs(bcca, ["collision.velocity=50"])) == 6
 
 
-@pytest.mark.parametrize("name", ["sticking_vs_vc", "sticking_vs_beta", "energy_vs_beta", "ek_sint", "criterion"])
+@pytest.mark.parametrize("name", ["sticking_vs_vc", "sticking_vs_beta", "energy_vs_beta", "ek_sint", "criterion",
+                                  "criterion_vs_beta", "connected_vs_vc", "connected_vs_beta", "necks_vs_ek_sint"])
 def test_collision_figures(bcca, tmp_path, name, capsys):
     out = tmp_path / f"{name}.png"
     assert cli.main(["plot", str(bcca), "--figure", name, "--out", str(out)]) == 0
@@ -113,3 +118,30 @@ def test_plot_errors(bcca, tmp_path, capsys):
     assert not out.exists()
     assert cli.main(["plot", "--list"]) == 0
     assert "energy_vs_beta" in capsys.readouterr().out
+
+
+def test_vc_eq_vg_figure(tmp_path):
+    out = make_store(
+        tmp_path, "vceqvg", base=CONFIGS / "compacted_vg3_beta07.yaml",
+        axes={"collision.velocity, collision.aggregates.0.growth_velocity": [1.0, 5.0], "seed": [1, 2]},
+        set={"collision.aggregates.0.seed": 1},
+    )
+    runs = figures.load_runs(out)
+    png = tmp_path / "vc_eq_vg.png"
+    assert figures.draw(runs, "sticking_vc_eq_vg", png) == "4 runs, 2 points"   # one line: Vg moves with Vc
+    assert png.read_bytes().startswith(PNG)
+    elsewhere = [attrs.evolve(r, facts={**r.facts, "vg": 9.0}) for r in runs]
+    with pytest.raises(ValueError, match="Vc = Vg"):
+        figures.draw(elsewhere, "sticking_vc_eq_vg", png)
+
+
+def test_broken_necks_per_initial_neck_and_their_fit(bcca):
+    """32 grains with 1 initial contact per grain (16 necks): 3.2 Vc rolling breaks = 0.2 Vc per neck;
+    E_k/E_sint = Vc^2 / beta^2 / 100, so per neck = 0.2 * 10 beta x^0.5: exponent 0.5 at each beta."""
+    runs = [attrs.evolve(r, summary={**r.summary, "initial_mean_contacts_per_grain": 1.0})
+            for r in figures.load_runs(bcca, ["beta=0.7"])]
+    run = next(r for r in runs if r.facts["velocity"] == 10.0)
+    assert figures.necks_per_initial_neck(run, "rolling") == pytest.approx(3.2 * 10 / 16)
+    fit = figures.neck_fits(runs)["rolling"]
+    assert fit.exponent == pytest.approx(0.5) and fit.prefactor == pytest.approx(0.2 * 10 * 0.7)
+    assert fit.points == 9 and fit.left_out == 0

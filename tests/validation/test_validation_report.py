@@ -178,3 +178,19 @@ def test_stores_are_read_once_flushed(done):
     campaigns, problems = find_campaigns(done["results"])
     assert [c.name for c in campaigns] == ["bcca", "sensitivity_demo"] and not problems
     assert all(not c.flush.busy for c in campaigns)
+
+
+def test_committed_doc_and_figure_list():
+    """docs/validation.md keeps a section for everything the report writes; each figure job
+    names a figure of grainsim plot (documented in docs/sweeps.md) and a file of its own."""
+    from validation_helpers import REPO
+    from grainsim.sweeps.figures import FIGURES
+    from grainsim.validation.figureset import JOBS
+    from grainsim.validation.report import SECTIONS
+
+    doc = REPO / "docs" / "validation.md"
+    markdown.replace_sections(doc.read_text(), {name: "x" for name in SECTIONS.values()}, doc)
+    assert len({job.filename for job in JOBS}) == len(JOBS)
+    assert {job.figure for job in JOBS} <= set(FIGURES)
+    sweeps_doc = (REPO / "docs" / "sweeps.md").read_text()
+    assert all(f"`{name}`" in sweeps_doc for name in FIGURES)

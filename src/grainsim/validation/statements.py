@@ -232,8 +232,8 @@ def critical_velocity(sel: list[Entry]) -> Crossing:
     return Crossing(above=points[-1][0])
 
 
-def critical_velocities(entries) -> Verdict:
-    found = {beta: critical_velocity(_bcca(entries, beta=beta)) for beta in (BETA0, 0.2, 0.7)}
+def critical_velocities(sel) -> Verdict:
+    found = {beta: critical_velocity(select(sel, beta=beta)) for beta in (BETA0, 0.2, 0.7)}
     near = [found[BETA0].near(50.0), found[0.7].near(20.0)]
     if False in near:
         decision = DISAGREE
@@ -241,9 +241,8 @@ def critical_velocities(entries) -> Verdict:
         decision = NOT_RUN
     else:
         decision = AGREE
-    runs = runs_done(_bcca(entries, beta=(BETA0, 0.7)))
     number = (f"non-sintered {found[BETA0].text()}, beta 0.7 {found[0.7].text()} "
-              f"(beta 0.2: {found[0.2].text()}; {runs} at these two betas)")
+              f"(beta 0.2: {found[0.2].text()}; {runs_done(select(sel, beta=(BETA0, 0.7)))} at these two betas)")
     return Verdict(number, decision)
 
 
@@ -261,32 +260,31 @@ def bounce_over_range(sel) -> Verdict:
     return Verdict(f"majority outcome by Vc (m/s): {number} ({runs_done(sel)})", _decision(ok))
 
 
-def _pair(entries, velocity: float = 10.0):
-    return _bcca(entries, beta=0.7, velocity=velocity), _bcca(entries, beta=BETA0, velocity=velocity)
+def _pair(sel):
+    """(beta 0.7, non-sintered) of a selection."""
+    return select(sel, beta=0.7), select(sel, beta=BETA0)
 
 
-def rolling_suppressed(entries) -> Verdict:
-    sintered, loose = (_energy(sel, "rolling_friction") for sel in _pair(entries))
+def rolling_suppressed(sel) -> Verdict:
+    sintered, loose = (_energy(part, "rolling_friction") for part in _pair(sel))
     ok = None if sintered is None or loose is None else sintered.mean < ROLLING_CUT * loose.mean
-    number = (f"rolling friction at 10 m/s: beta 0.7 {spread_text(sintered)}, non-sintered {spread_text(loose)} "
-              f"({runs_done(sum(_pair(entries), []))})")
+    number = (f"rolling friction: beta 0.7 {spread_text(sintered)}, non-sintered {spread_text(loose)} "
+              f"({runs_done(sel)})")
     return Verdict(number, _decision(ok))
 
 
-def few_necks(entries) -> Verdict:
-    sel = _pair(entries)[0]
+def few_necks(sel) -> Verdict:
     per_mode = [[necks_per_initial_neck(e.run, m) for m in NECK_MODES] for e in sel if e.done]
     total = Spread.of(sum(values) for values in per_mode if None not in values)
     ok = None if total is None else total.mean < FEW_NECKS
-    return Verdict(f"necks broken per initial neck, beta 0.7 at 10 m/s: {spread_text(total)} ({runs_done(sel)})",
-                   _decision(ok))
+    return Verdict(f"necks broken per initial neck: {spread_text(total)} ({runs_done(sel)})", _decision(ok))
 
 
-def kinetic_remains(entries) -> Verdict:
-    sintered, loose = (_energy(sel, "kinetic") for sel in _pair(entries))
+def kinetic_remains(sel) -> Verdict:
+    sintered, loose = (_energy(part, "kinetic") for part in _pair(sel))
     ok = None if sintered is None or loose is None else (sintered.mean >= MUCH_KINETIC and sintered.mean > loose.mean)
-    number = (f"kinetic fraction left at 10 m/s: beta 0.7 {spread_text(sintered)}, non-sintered {spread_text(loose)} "
-              f"({runs_done(sum(_pair(entries), []))})")
+    number = (f"kinetic fraction left: beta 0.7 {spread_text(sintered)}, non-sintered {spread_text(loose)} "
+              f"({runs_done(sel)})")
     return Verdict(number, _decision(ok))
 
 
@@ -316,7 +314,8 @@ STATEMENTS: tuple[Statement, ...] = (
     Statement("and rupture totally at 30 m/s", "rupture totally",
               on(lambda es: _bcca(es, beta=0.7, velocity=30.0), ruptured)),
     Statement("Hence the critical velocity for growth of porous (BCCA) aggregates falls from about 50 m/s without "
-              "sintering to about 20 m/s with sintering", "critical velocity for growth", critical_velocities),
+              "sintering to about 20 m/s with sintering", "critical velocity for growth",
+              on(lambda es: _bcca(es, beta=(BETA0, 0.2, 0.7)), critical_velocities)),
     Statement("Compacted aggregates (Vg = 3 m/s) colliding at Vc = 3 m/s: non-sintered ones stick", "stick / bounce",
               on(lambda es: _compacted(es, beta=BETA0, velocity=3.0), majority_at_each("sticking"))),
     Statement("beta = 0.7 ones bounce", "stick / bounce",
@@ -325,10 +324,13 @@ STATEMENTS: tuple[Statement, ...] = (
               "(judged at beta = 0.7, Vg = 3 m/s)", "bounce over a range rather than grow",
               on(lambda es: _compacted(es, beta=0.7), bounce_over_range)),
     Statement("Why: sintering makes necks elastic and strong, so rolling, which dissipates energy in non-sintered "
-              "aggregates, cannot proceed (judged at 10 m/s)", "rolling cannot proceed", rolling_suppressed),
-    Statement("only the few necks where stress concentrates break (beta = 0.7, 10 m/s)", "few necks break", few_necks),
+              "aggregates, cannot proceed (judged at 10 m/s)", "rolling cannot proceed",
+              on(lambda es: _bcca(es, beta=(0.7, BETA0), velocity=10.0), rolling_suppressed)),
+    Statement("only the few necks where stress concentrates break (beta = 0.7, 10 m/s)", "few necks break",
+              on(lambda es: _bcca(es, beta=0.7, velocity=10.0), few_necks)),
     Statement("so much of the initial kinetic energy remains after the collision (beta = 0.7 against non-sintered, "
-              "10 m/s)", "much kinetic energy remains", kinetic_remains),
+              "10 m/s)", "much kinetic energy remains",
+              on(lambda es: _bcca(es, beta=(0.7, BETA0), velocity=10.0), kinetic_remains)),
 )
 
 
