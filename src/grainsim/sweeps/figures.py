@@ -271,21 +271,33 @@ def _line_panels(runs, figure, x_of, x_label, panels, x_facts, ignore=(), log_x=
     return fig, f"{len(runs)} runs, {n_points} points"
 
 
+_AXES = {
+    "velocity": {"x_label": "Vc (m/s)", "log_x": True},
+    "beta": {"x_label": "beta", "log_x": False},
+}
+
+
+def _against(fact: str, runs, figure, panels, title, **options):
+    """:func:`_line_panels` with x = the fact ``fact`` (velocity: log axis)."""
+    options = {**_AXES[fact], **options}
+    return _line_panels(runs, figure, lambda r: r.facts[fact], panels=panels, x_facts=[fact], title=title, **options)
+
+
 def fig_sticking_vs_vc(runs, args):
-    return _line_panels(
-        runs, "sticking_vs_vc", lambda r: r.facts["velocity"], "Vc (m/s)",
+    return _against(
+        "velocity", runs, "sticking_vs_vc",
         [("sticking_efficiency", "sticking efficiency", "fragments"),
          ("gyration_radius_R", "Rg of the largest fragment (R)", "fragments")],
-        x_facts=["velocity"], log_x=True, title="sticking efficiency and gyration radius against Vc",
+        "sticking efficiency and gyration radius against Vc",
     )
 
 
 def fig_sticking_vs_beta(runs, args):
-    return _line_panels(
-        runs, "sticking_vs_beta", lambda r: r.facts["beta"], "beta",
+    return _against(
+        "beta", runs, "sticking_vs_beta",
         [("sticking_efficiency", "sticking efficiency", "fragments"),
          ("fragment_mass_fraction", "fragment mass fraction (< 1/4 of the total)", "fragments")],
-        x_facts=["beta"], title="sticking efficiency and fragment mass against beta",
+        "sticking efficiency and fragment mass against beta",
     )
 
 
@@ -439,14 +451,19 @@ def predicted_ratio(run: Run, chain_length: float | None = None) -> tuple[float 
         return None, how
 
 
-def fig_criterion(runs, args):
-    _need(runs, "sticking_efficiency", "fragments", "criterion")
+def _predicted(runs, args, figure):
+    """The runs the criterion can judge, their (F_c/F_max, how) by id, and the ways N was found."""
     chain_length = getattr(args, "chain_length", None)
     ratios = {id(r): predicted_ratio(r, chain_length) for r in runs}
     runs = [r for r in runs if ratios[id(r)][0] is not None]
     if not runs:
-        raise ValueError("figure criterion: no run has a beta, a velocity and a chain length the criterion can use")
-    hows = sorted({ratios[id(r)][1] for r in runs})
+        raise ValueError(f"figure {figure}: no run has a beta, a velocity and a chain length the criterion can use")
+    return runs, ratios, sorted({ratios[id(r)][1] for r in runs})
+
+
+def fig_criterion(runs, args):
+    _need(runs, "sticking_efficiency", "fragments", "criterion")
+    runs, ratios, hows = _predicted(runs, args, "criterion")
     facts = varying(runs)
     series_facts = [f for f in facts if f != "velocity"]
     fig, axes = _new_figure(2)
@@ -474,37 +491,27 @@ def bouncing(run: Run) -> float | None:
 
 
 def fig_criterion_vs_beta(runs, args):
-    chain_length = getattr(args, "chain_length", None)
-    ratios = {id(r): predicted_ratio(r, chain_length) for r in runs}
-    runs = [r for r in runs if ratios[id(r)][0] is not None]
-    if not runs:
-        raise ValueError("figure criterion_vs_beta: no run has a beta, a velocity and a chain length the criterion can use")
-    hows = sorted({ratios[id(r)][1] for r in runs})
-    return _line_panels(
-        runs, "criterion_vs_beta", lambda r: r.facts["beta"], "beta",
+    runs, ratios, hows = _predicted(runs, args, "criterion_vs_beta")
+    return _against(
+        "beta", runs, "criterion_vs_beta",
         [Panel("sticking_efficiency", "predicted F_c / F_max (bouncing below 1)", "fragments",
                y=lambda r: ratios[id(r)][0], log_y=True, line=1.0),
          Panel("outcome", "measured fraction of bouncing runs", "outcome", y=bouncing)],
-        x_facts=["beta"], title=f"analytic bouncing criterion against beta, beside the measured outcome ({'; '.join(hows)})",
+        f"analytic bouncing criterion against beta, beside the measured outcome ({'; '.join(hows)})",
     )
+
+
+_CONNECTED = [("sticking_efficiency", "sticking efficiency at the end of the run", "fragments"),
+              ("connected_fraction_last_quarter", "fraction of the last quarter connected", "outcome")]
+_CONNECTED_TITLE = "end-of-run sticking efficiency beside the connected fraction of the last quarter"
 
 
 def fig_connected_vs_vc(runs, args):
-    return _line_panels(
-        runs, "connected_vs_vc", lambda r: r.facts["velocity"], "Vc (m/s)",
-        [("sticking_efficiency", "sticking efficiency at the end of the run", "fragments"),
-         ("connected_fraction_last_quarter", "fraction of the last quarter connected", "outcome")],
-        x_facts=["velocity"], log_x=True, title="end-of-run sticking efficiency beside the connected fraction of the last quarter",
-    )
+    return _against("velocity", runs, "connected_vs_vc", _CONNECTED, _CONNECTED_TITLE)
 
 
 def fig_connected_vs_beta(runs, args):
-    return _line_panels(
-        runs, "connected_vs_beta", lambda r: r.facts["beta"], "beta",
-        [("sticking_efficiency", "sticking efficiency at the end of the run", "fragments"),
-         ("connected_fraction_last_quarter", "fraction of the last quarter connected", "outcome")],
-        x_facts=["beta"], title="end-of-run sticking efficiency beside the connected fraction of the last quarter",
-    )
+    return _against("beta", runs, "connected_vs_beta", _CONNECTED, _CONNECTED_TITLE)
 
 
 def fig_sticking_vc_eq_vg(runs, args):
@@ -512,12 +519,11 @@ def fig_sticking_vc_eq_vg(runs, args):
             and math.isclose(r.facts["vg"], r.facts["velocity"], rel_tol=1e-9)]
     if not runs:
         raise ValueError("figure sticking_vc_eq_vg needs runs of compacted aggregates colliding at their growth velocity (Vc = Vg)")
-    return _line_panels(
-        runs, "sticking_vc_eq_vg", lambda r: r.facts["velocity"], "Vc = Vg (m/s)",
+    return _against(
+        "velocity", runs, "sticking_vc_eq_vg",
         [("sticking_efficiency", "sticking efficiency", "fragments"),
          ("gyration_radius_R", "Rg of the largest fragment (R)", "fragments")],
-        x_facts=["velocity"], ignore=("vg",), log_x=True,
-        title="compacted aggregates colliding at their growth velocity",
+        "compacted aggregates colliding at their growth velocity", x_label="Vc = Vg (m/s)", ignore=("vg",),
     )
 
 
