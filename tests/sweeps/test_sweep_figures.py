@@ -77,6 +77,9 @@ def test_means_and_standard_deviations(bcca):
     assert points[1].mean == pytest.approx(1 / (1 + 7.0) + 0.02)
     assert points[1].std == pytest.approx(0.01)
     assert len(figures.load_runs(bcca, ["beta=0.7", "velocity=10"])) == 3
+    # a point's x is its runs' shared value itself (the mean of three 0.7 is not 0.7)
+    by_beta = figures.group_stats(runs, lambda r: r.facts["beta"], lambda r: 1.0, ["velocity"], ["beta", "velocity"])
+    assert [p.x for p in by_beta[(10.0,)]] == [0.3, 0.7]
     assert len(figures.load_runs(bcca, ["collision.velocity=50"])) == 6
 
 

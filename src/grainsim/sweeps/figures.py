@@ -181,7 +181,10 @@ def group_stats(runs: list[Run], x_of: Callable[[Run], float | None], y_of: Call
         ys = np.array([v[1] for v in values])
         series = tuple(json.loads(key[index[f]]) for f in series_facts)
         std = float(np.std(ys, ddof=1)) if len(ys) > 1 else 0.0
-        out[series].append(Stat(float(np.mean(xs)), float(np.mean(ys)), std, len(ys)))
+        # the x of runs that share it exactly (a fact): np.mean of three 0.7 is 0.7000000000000001,
+        # which a lookup by the fact's value (energy_vs_beta) would miss
+        x = float(xs[0]) if np.all(xs == xs[0]) else float(np.mean(xs))
+        out[series].append(Stat(x, float(np.mean(ys)), std, len(ys)))
     for stats in out.values():
         stats.sort(key=lambda s: s.x)
     return dict(sorted(out.items(), key=lambda kv: json.dumps(kv[0])))
