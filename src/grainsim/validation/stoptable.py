@@ -80,7 +80,7 @@ def stop_rule_table(entries: list[Entry]) -> tuple[str, str]:
                     f"{call.saved_seconds:.0f}"]
         rows.append(row)
     total = sum(e.seconds or 0.0 for e in runs)
-    parts = [f"{len(runs)} runs to max_time ({total / 3600:.2f} h of wall time)"]
+    parts = [f"{len(runs)} run{'' if len(runs) == 1 else 's'} to max_time ({total / 3600:.2f} h of wall time)"]
     for rule in RULES:
         fired = [c for c in calls[rule] if c.time_tn is not None]
         wrong = sum(not c.agrees for c in fired)
