@@ -10,13 +10,8 @@ from grainsim.aggregates import bcca, mean_contacts_per_grain
 from grainsim.generators import GeneratorContext
 from grainsim.generators import compacted as cmod
 from grainsim.generators.builtin import BCCAParams, make_bcca
-from grainsim.generators.compacted import (
-    QUIET_CHECKS,
-    CompactedParams,
-    SettleWatch,
-    compacted,
-    compacted_cached,
-)
+from grainsim.generators.compacted import CompactedParams, compacted, compacted_cached
+from grainsim.generators.merge import QUIET_CHECKS, SettleWatch
 from grainsim.aggregates.rest import relax_to_rest
 from grainsim.material import Material
 from grainsim.scenes import SCENES, place_pair
@@ -69,7 +64,7 @@ def test_every_merge_settled_before_the_time_limit(slow_64, fast_64):
         assert [level["level"] for level in levels] == [2, 3, 4, 5, 6]
         assert agg.provenance["all_settled"]
         assert all(level["settled"] == level["merges"] for level in levels)
-        assert all(level["time_tc_max"] < agg.provenance["parameters"]["max_time"] for level in levels)
+        assert all(level["time_tn_max"] < agg.provenance["parameters"]["max_time"] for level in levels)
 
 
 def test_product_is_one_cluster_with_every_contact_at_rest(slow_64, fast_64):

@@ -32,6 +32,16 @@ SET_COMPACTED_SEED = 1
 """Seed of every compacted aggregate of the set (one aggregate per Vg; the same
 random orientations and impact parameters at every Vg, so the set differs by Vg only)."""
 
+GROWTH_KEYS = (
+    "lost_grains", "rules", "collisions", "retries", "effective_growth_velocity", "growth_energy_ratio",
+    "effective_growth_energy_ratio", "all_settled", "wall_seconds",
+)
+"""Provenance keys of a compacted aggregate that ``aggregate info`` shows (docs/aggregates.md)."""
+LEVEL_KEYS = (
+    "level", "merges", "grains_out", "rules", "collisions", "retries", "velocity_min", "grazing_mean", "lost_grains",
+)
+"""Per-level provenance keys that ``aggregate info`` shows."""
+
 QUICK_GRAINS = 32
 QUICK_COMPACTED = {2.0e-10: (1.0, 10.0), 30.0e-10: (10.0,)}
 """The ``--quick`` set: same kinds, small aggregates and a few velocities (for tests)."""
@@ -62,6 +72,11 @@ def add_aggregate_parser(sub) -> None:
     c.add_argument("--grains", type=int, default=1024, help="grains before losses, a power of two (default 1024)")
     c.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
     c.add_argument("--dt-factor", type=float, default=0.1, help="time step / shortest spring period (default 0.1)")
+    c.add_argument("--retries", type=int, default=8,
+                   help="collisions at each velocity after the first that came apart (default 8)")
+    c.add_argument("--fallback", choices=("slower", "largest"), default="slower",
+                   help="when every try at Vg came apart: slower velocities, then first touch (default), "
+                   "or the largest product (grains lost)")
     c.add_argument("--no-cache", action="store_true", help="neither read nor write the aggregate cache")
     c.add_argument("--quiet", action="store_true", help="no progress bars")
     _common_make_arguments(c)
@@ -142,21 +157,21 @@ def summary(agg, path=None) -> dict:
 
     prov = agg.provenance
     out = {**info(agg), "generator": prov.get("generator"), "seed": prov.get("seed")}
-    if "lost_grains" in prov:
-        out["lost_grains"] = prov["lost_grains"]
+    out.update({key: prov[key] for key in GROWTH_KEYS if key in prov})
+    if "levels" in prov and "rules" in prov:
+        out["levels"] = [{key: level[key] for key in LEVEL_KEYS} for level in prov["levels"]]
     if path is not None:
         out["file"] = str(path)
     return _json_ready(out)
 
 
-def make_compacted_file(grains, growth_velocity, xi_c, seed, radius, material, dt_factor=0.1, cache=True, progress=True,
-                        label=None):
-    """A compacted aggregate through the cache; returns (aggregate, cache hit, seconds)."""
+def make_compacted_file(grains, growth_velocity, xi_c, seed, radius, material, cache=True, progress=True,
+                        label=None, **options):
+    """A compacted aggregate through the cache; ``options`` are further CompactedParams
+    (dt_factor, retries, fallback, ...). Returns (aggregate, cache hit, seconds)."""
     from grainsim.generators.compacted import CompactedParams, CompactionProgress, compacted_cached
 
-    params = CompactedParams(
-        grains=grains, growth_velocity=growth_velocity, xi_c=xi_c, seed=seed, dt_factor=dt_factor
-    )
+    params = CompactedParams(grains=grains, growth_velocity=growth_velocity, xi_c=xi_c, seed=seed, **options)
     t0 = time.perf_counter()
     if progress:
         label = label or f"Vg {growth_velocity:g} m/s"
@@ -189,7 +204,8 @@ def cmd_make(args) -> int:
     if args.generator == "compacted":
         agg, hit, _ = make_compacted_file(
             args.grains, args.growth_velocity, args.xi_c, args.seed, radius, material,
-            dt_factor=args.dt_factor, cache=not args.no_cache, progress=not args.quiet,
+            cache=not args.no_cache, progress=not args.quiet,
+            dt_factor=args.dt_factor, retries=args.retries, fallback=args.fallback,
         )
     else:
         agg = _ballistic(args.generator, args.grains, args.seed, radius, material, args.model)
@@ -217,12 +233,38 @@ def cmd_info(args) -> int:
     table.add_column("key")
     table.add_column("value", justify="right")
     for key, value in s.items():
-        if key == "file":
+        if key in ("file", "levels"):
             continue
-        text = "n/a" if value is None else (f"{value:.4g}" if isinstance(value, float) else str(value))
-        table.add_row(key, text)
-    Console().print(table)
+        if isinstance(value, dict):
+            value = ", ".join(f"{k} {v}" for k, v in value.items())
+        table.add_row(key, _cell(value))
+    console = Console()
+    console.print(table)
+    if s.get("levels"):
+        console.print(_levels_table(s["levels"]))
     return 0
+
+
+def _cell(value) -> str:
+    return "n/a" if value is None else (f"{value:.4g}" if isinstance(value, float) else str(value))
+
+
+def _levels_table(levels):
+    """The completion rule per level of a compacted aggregate: which rule made each merge."""
+    from rich.table import Table
+
+    from grainsim.generators.merge import RULES
+
+    table = Table(title="merges per level (docs/aggregates.md, completion rule)")
+    for name in ("level", "merges", "grains out", *RULES, "collisions", "retries", "slowest V (m/s)", "grazing", "lost"):
+        table.add_column(name, justify="right")
+    for level in levels:
+        table.add_row(
+            *(str(level[key]) for key in ("level", "merges", "grains_out")),
+            *(str(level["rules"][rule]) for rule in RULES),
+            *(_cell(level[key]) for key in ("collisions", "retries", "velocity_min", "grazing_mean", "lost_grains")),
+        )
+    return table
 
 
 def cmd_plot(args) -> int:
@@ -302,9 +344,11 @@ def cmd_set(args) -> int:
                 "wall_seconds_to_make": agg.provenance.get("wall_seconds"),
             }
         )
+        rules = stats.get("rules")
         console.print(
             f"[{k}/{len(plan)}] {item['name']}: {stats['grains']} grains, "
             f"{stats['mean_contacts_per_grain']:.3f} contacts/grain"
+            + (", merges: " + ", ".join(f"{n} {rule}" for rule, n in rules.items() if n) if rules else "")
             + (" (cached)" if hit else f" ({seconds:.1f} s)"),
             highlight=False,
         )

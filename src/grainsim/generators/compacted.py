@@ -9,7 +9,7 @@ two singles above ~8 m/s would bounce (the kinetic energy exceeds E_break).
 More generally the clusters below ``dem_from`` grains (default 2: the singles
 only) are made by :func:`grainsim.aggregates.bcca` and put at rest (below).
 Every later level pairs the clusters of the previous one (in order), and
-each pair is *collided*:
+each pair is merged by :func:`grainsim.generators.merge.merge`:
 
 1. both clusters get a random orientation (rotation about their centre of
    mass); the impact parameter is drawn uniformly from the range where the
@@ -23,14 +23,21 @@ each pair is *collided*:
    (``grainsim_jkr``, parameters ``xi_c`` and the default sliding
    stiffness), time step ``dt_factor`` x the shortest JKR spring period
    (:func:`grainsim.timestep.choose_time_step`), until the product has
-   *settled* (below) or ``max_time`` (in t_c) has passed;
-4. the largest fragment goes on (SPEC); grains in other fragments are lost
-   and counted in the provenance (per level and in total, ``lost_grains``),
-   so the aggregate may end with fewer than ``grains`` grains. At Vg of a
-   few m/s and above, collisions of small clusters (2 + 2, 4 + 4 grains)
-   fragment, and at 15-20 m/s nearly every merge halves the product: 1024
-   grains end as a handful. ``dem_from`` (e.g. 64) makes the small clusters
-   by first touch instead; it is not the SPEC procedure;
+   *settled* (below) or ``max_time`` (in T_n, :func:`grainsim.timestep.time_unit`)
+   has passed;
+4. the largest fragment goes on (SPEC) when it holds every grain of both
+   clusters. When it does not, the *completion rule* of
+   :mod:`grainsim.generators.merge` applies: the merge is retried at Vg with
+   new orientations and a new impact parameter (``retries`` times), then at
+   velocities lowered step by step (``fallback = "slower"``, the default),
+   then, as the V -> 0 limit, at first touch. So the aggregate holds exactly
+   ``grains`` grains. Without the rule, collisions of small clusters
+   (2 + 2, 4 + 4 grains) fragment from ~7.5 m/s up, and at 15-20 m/s nearly
+   every merge halves the product: 1024 grains ended as a handful.
+   ``fallback = "largest"`` with ``retries = 0`` is the literal SPEC
+   procedure, losses included (counted in ``lost_grains``). ``dem_from``
+   (e.g. 64) makes the small clusters by first touch instead; it is not the
+   SPEC procedure either;
 5. the product is *relaxed* to rest (below) and becomes a cluster of the next
    level.
 
@@ -43,7 +50,7 @@ displacements the motion is elastic. A product that merged off-centre also
 keeps spinning (its angular momentum is conserved). "Kinetic energy in the
 centre-of-mass frame below a small fraction of the collision energy" is
 therefore never reached; settling is judged on the structure instead. Every
-CHECK_INTERVAL_TC t_c the state is checked, and the merge has settled after
+CHECK_INTERVAL_TN T_n (100 t_c) the state is checked, and the merge has settled after
 QUIET_CHECKS consecutive checks at which
 
 * no two fragments can meet again (:func:`grainsim.analysis.outcome_is_final`),
@@ -59,10 +66,10 @@ The window is a choice, not a physical end point: an undamped product never
 stops moving, and with xi_c = 30e-10 m (elastic rolling range 0.06 rad)
 slow elastic swings of the two halves about their first contacts can still
 close gaps of ~1 R long after: a 128 + 128 merge at 1 m/s, run on
-undamped, formed 3 more contacts between 7000 and 25000 t_c with no
-dissipation at all. Measured on 256-grain aggregates (3 seeds each, xi_c =
+undamped, formed 3 more contacts between 7000 and 25000 t_c (1100 and 4000
+T_n) with no dissipation at all. Measured on 256-grain aggregates (3 seeds each, xi_c =
 30e-10 m at 1 and 5 m/s, 2e-10 m at 3 m/s), windows of 300, 1000 and 3000
-t_c give the same mean contact number within 0.03 (the seed-to-seed spread
+t_c (48, 158 and 475 T_n) give the same mean contact number within 0.03 (the seed-to-seed spread
 is ~0.1), at 3 to 10 times the cost for the longest window.
 
 Relaxed
@@ -85,7 +92,8 @@ recorded (``rest_residual_R``).
 Cost and caching
 ----------------
 The last levels dominate: a merge lasts some crossing times (cluster size /
-Vg) plus the settling checks. :func:`compacted_cached` keeps every made
+Vg) plus the settling checks, and at high Vg the retries of the completion
+rule come on top. :func:`compacted_cached` keeps every made
 aggregate in ``<cache root>/aggregates/`` (:func:`grainsim.jit.cache_root`:
 $GRAINSIM_CACHE_DIR or ~/.cache/grainsim), keyed by the parameters, R, the material, the grainsim
 version and ALGORITHM.
@@ -98,7 +106,6 @@ import json
 import math
 import time
 from pathlib import Path
-from typing import Any, Callable
 
 import attrs
 import numpy as np
@@ -106,23 +113,16 @@ import numpy as np
 from grainsim.aggregates import Aggregate, load_aggregate, save_aggregate
 from grainsim.aggregates.aggregate import make_provenance
 from grainsim.aggregates.rest import REST_TOLERANCE, relax_to_rest
+from grainsim.generators.merge import CHECK_INTERVAL_TN, FALLBACKS, QUIET_CHECKS, RULES, MergeSetup, merge
 from grainsim.jit import cache_root as jit_cache_root
-from grainsim.jit import jit
-from grainsim.validators import positive
+from grainsim.validators import one_of, positive
 
-ALGORITHM = 1
-"""Version of this procedure; part of the cache key. Bump it when a change alters the aggregates made."""
+ALGORITHM = 2
+"""Version of this procedure; part of the cache key. Bump it when a change alters the aggregates made.
+2: the completion rule (retries, slower fallback), per-try random streams, times in T_n."""
 
-CHECK_INTERVAL_TC = 100.0
-"""Time between settle checks, in t_c."""
-QUIET_CHECKS = 3
-"""Consecutive quiet checks that make a merge settled."""
-SETTLE_TOLERANCE = 1e-3
-"""Largest growth of the dissipated energy between two quiet checks, as a fraction of E_ref."""
-START_GAP_R = 0.02
-"""Distance (in R, along x) the second cluster still travels before the first touch."""
-SKIN_R = 0.2
-"""Neighbour-list skin, in R (the run config's default)."""
+MAX_TIME_TN = 7920.0
+"""Default longest simulated time of one merge, in T_n (50 000 t_c)."""
 
 
 def _power_of_two(instance, attribute, value):
@@ -136,12 +136,17 @@ def _at_least_two(instance, attribute, value):
         raise ValueError(f"{attribute.name} must be at least 2, got {value!r}")
 
 
+def _count(instance, attribute, value):
+    if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+        raise ValueError(f"{attribute.name} must be a whole number >= 0, got {value!r}")
+
+
 @attrs.frozen
 class CompactedParams:
     """Parameters of the collision-compacted generator (SPEC section 5)."""
 
     grains: int = attrs.field(default=1024, validator=_power_of_two)
-    """Number of grains before any loss (a power of two: the BCCA hierarchy)."""
+    """Number of grains (a power of two: the BCCA hierarchy); delivered exactly unless fallback = "largest"."""
     growth_velocity: float = attrs.field(default=1.0, validator=positive)
     """Growth velocity Vg (m/s): relative speed of every merge collision."""
     xi_c: float = attrs.field(default=2.0e-10, validator=positive)
@@ -150,168 +155,17 @@ class CompactedParams:
     """Random seed; default: derived from the run's seed and the aggregate's position."""
     dt_factor: float = attrs.field(default=0.1, validator=positive)
     """Time step as a fraction of the shortest JKR spring period."""
-    max_time: float = attrs.field(default=50_000.0, validator=positive)
-    """Longest simulated time of one merge, in t_c (a merge normally settles long before)."""
+    max_time: float = attrs.field(default=MAX_TIME_TN, validator=positive)
+    """Longest simulated time of one merge collision, in T_n (a merge normally settles long before)."""
     dem_from: int = attrs.field(default=2, validator=_at_least_two)
     """Smallest cluster size merged by a DEM collision; smaller clusters merge at first touch
     as in BCCA. 2 (SPEC): only the singles are paired without a collision."""
-
-
-# --------------------------------------------------------------------------- settling
-
-
-class SettleWatch:
-    """The settle criterion of the module docstring, fed one check at a time.
-
-    ``collision_energy`` is the kinetic energy of the collision in its
-    centre-of-mass frame (J). After each :meth:`check`, ``streak`` counts the
-    consecutive quiet checks, ``settled`` says whether it reached QUIET_CHECKS,
-    and ``labels`` holds the fragment labels of the state checked (0 = largest).
-    """
-
-    def __init__(self, collision_energy: float):
-        self.collision_energy = float(collision_energy)
-        self.streak = 0
-        self.labels = None
-        self._dissipated = 0.0
-        self._events = 0
-
-    @property
-    def settled(self) -> bool:
-        return self.streak >= QUIET_CHECKS
-
-    def check(self, sim) -> bool:
-        """Judge the simulation's current state; returns whether this check was quiet."""
-        from grainsim.analysis import fragment_labels, outcome_is_final
-
-        s = sim.state
-        self.labels = fragment_labels(s.n_grains, s.pairs(), s.mass)
-        channels = sim.ledger.channels()
-        released = -channels.get("contact_formation", 0.0)
-        dissipated = sum(value for name, value in channels.items() if name != "contact_formation")
-        counts = sim.ledger.counts()
-        events = counts.get("contacts_formed", 0) + counts.get("contacts_broken", 0)
-        quiet = bool(
-            events == self._events
-            and dissipated - self._dissipated < SETTLE_TOLERANCE * (self.collision_energy + released)
-            and outcome_is_final(self.labels, s.pos, s.vel, s.mass, s.radius)
-        )
-        self.streak = self.streak + 1 if quiet else 0
-        self._dissipated, self._events = dissipated, events
-        return quiet
-
-
-# --------------------------------------------------------------------------- one merge
-
-
-@attrs.define
-class _Setup:
-    """What every merge of one aggregate shares."""
-
-    radius: float
-    material: Any
-    models: list
-    dt: float
-    t_c: float
-    growth_velocity: float
-    max_steps: int
-    check_steps: int
-    rest_distance: float
-
-
-def _first_clusters(n_grains: int, size: int, setup: _Setup, rng: np.random.Generator) -> list[Aggregate]:
-    """n_grains / size BCCA clusters of ``size`` grains (first-touch merges, contacts at the JKR
-    rest distance), each put at rest by relax_to_rest so that no non-contact pair is closer than 2R."""
-    from grainsim.aggregates import bcca
-
-    clusters = []
-    for _ in range(n_grains // size):
-        cluster = bcca(size, setup.radius, setup.rest_distance, int(rng.integers(0, 2**63 - 1)))
-        positions, _ = relax_to_rest(cluster.positions, cluster.contacts, setup.rest_distance, 2.0 * setup.radius)
-        clusters.append(Aggregate(positions=positions, radii=cluster.radii, angles=cluster.angles,
-                                  contacts=cluster.contacts))
-    return clusters
-
-
-def _impact_parameter(a: Aggregate, b: Aggregate, reach: float, rng: np.random.Generator) -> float:
-    """Uniform over the y offsets of b (centres of mass) at which b moving along -x can touch a."""
-    ya = a.positions[:, 1] - a.positions[:, 1].mean()
-    yb = b.positions[:, 1] - b.positions[:, 1].mean()
-    return float(rng.uniform(ya.min() - yb.max() - reach, ya.max() - yb.min() + reach))
-
-
-def _merge(a: Aggregate, b: Aggregate, setup: _Setup, rng: np.random.Generator, on_check: Callable | None):
-    """Collide a and b at Vg; return (the relaxed largest product, facts about the merge)."""
-    from grainsim.analysis import fragment_labels
-    from grainsim.scenes import place_pair
-    from grainsim.simulation import Scene, Simulation
-
-    radius = setup.radius
-    a = a.rotated(rng.uniform(0.0, 2.0 * np.pi))
-    b = b.rotated(rng.uniform(0.0, 2.0 * np.pi))
-    impact = _impact_parameter(a, b, 2.0 * radius, rng)
-    placed = place_pair(a, b, setup.growth_velocity, impact, START_GAP_R * radius, touch_distance=2.0 * radius)
-    n = len(placed.radii)
-    mass = np.full(n, setup.material.grain_mass(radius))
-    scene = Scene(
-        material=setup.material,
-        models=setup.models,
-        touch=0,
-        pos=placed.pos,
-        vel=placed.vel,
-        phi=placed.phi,
-        radius=placed.radii,
-        mass=mass,
-        pairs=placed.pairs,
-        pair_models=np.zeros(len(placed.pairs), dtype=np.int64),
-        reference_radius=radius,
-        groups=placed.groups,
-    )
-    sim = Simulation(scene, setup.dt, SKIN_R * radius)
-    watch = SettleWatch(sim.ledger.initial_kinetic)
-    while sim.state.steps < setup.max_steps and not watch.settled:
-        sim.advance(min(setup.check_steps, setup.max_steps - sim.state.steps))
-        watch.check(sim)
-        if on_check is not None:
-            on_check(sim.time / setup.t_c, 2.0 * sim.state.n_contacts / n, watch.streak)
-    settled = watch.settled
-    e_collision = watch.collision_energy
-    labels = watch.labels
-    s = sim.state
-    if labels is None:
-        labels = fragment_labels(n, s.pairs(), s.mass)
-    keep = np.flatnonzero(labels == 0)
-    index = np.full(n, -1, dtype=np.int64)
-    index[keep] = np.arange(len(keep))
-    pairs = np.sort(s.pairs(), axis=1)
-    pairs = pairs[(index[pairs[:, 0]] >= 0) & (index[pairs[:, 1]] >= 0)]
-    pairs = index[pairs]
-    pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
-    # Kinetic energy left in the product, relative to its own centre-of-mass motion.
-    vel = s.vel[keep] - s.vel[keep].mean(axis=0)
-    residual_kinetic = 0.5 * float(np.sum(s.mass[keep, None] * vel**2)) + 0.5 * float(
-        np.sum(s.inertia[keep] * s.omega[keep] ** 2)
-    )
-    positions, rest_residual = relax_to_rest(s.pos[keep], pairs, setup.rest_distance, 2.0 * radius)
-    shift = np.linalg.norm(positions - s.pos[keep], axis=1).max() if len(keep) else 0.0
-    product = Aggregate(
-        positions=positions - positions.mean(axis=0),
-        radii=s.radius[keep],
-        angles=np.mod(s.phi[keep], 2.0 * np.pi),
-        contacts=pairs,
-    )
-    facts = {
-        "settled": settled,
-        "time_tc": sim.time / setup.t_c,
-        "steps": s.steps,
-        "lost_grains": n - len(keep),
-        "collision_energy_J": e_collision,
-        "residual_kinetic_fraction": residual_kinetic / e_collision,
-        "rest_residual_R": rest_residual / radius,
-        "relax_shift_R": float(shift) / radius,
-        "energy_balance_error": sim.books()["balance_error"],
-    }
-    return product, facts
+    retries: int = attrs.field(default=8, validator=_count)
+    """Collisions at each velocity after the first that came apart, each with new random
+    orientations and impact parameter (:mod:`grainsim.generators.merge`)."""
+    fallback: str = attrs.field(default="slower", validator=one_of(*FALLBACKS))
+    """When every try at Vg came apart: "slower" (the highest slower velocity that keeps the
+    clusters together, then first touch) or "largest" (the largest product goes on, grains lost)."""
 
 
 # --------------------------------------------------------------------------- the generator
@@ -321,11 +175,29 @@ class _NoProgress:
     def level(self, level, merges, grains):
         pass
 
-    def check(self, t_tc, contacts_per_grain, streak):
+    def attempt(self, number, velocity):
+        pass
+
+    def check(self, t_tn, contacts_per_grain, streak):
         pass
 
     def merged(self, facts):
         pass
+
+
+def _first_clusters(n_grains: int, size: int, setup: MergeSetup) -> list[Aggregate]:
+    """n_grains / size BCCA clusters of ``size`` grains (first-touch merges, contacts at the JKR
+    rest distance), each put at rest by relax_to_rest so that no non-contact pair is closer than 2R."""
+    from grainsim.aggregates import bcca
+
+    clusters = []
+    for index in range(n_grains // size):
+        seed = int(np.random.default_rng([setup.seed, 0, index]).integers(0, 2**63 - 1))
+        cluster = bcca(size, setup.radius, setup.rest_distance, seed)
+        positions, _ = relax_to_rest(cluster.positions, cluster.contacts, setup.rest_distance, 2.0 * setup.radius)
+        clusters.append(Aggregate(positions=positions, radii=cluster.radii, angles=cluster.angles,
+                                  contacts=cluster.contacts))
+    return clusters
 
 
 def compacted(
@@ -336,61 +208,70 @@ def compacted(
     seed: int,
     xi_c: float = 2.0e-10,
     dt_factor: float = 0.1,
-    max_time: float = 50_000.0,
+    max_time: float = MAX_TIME_TN,
     dem_from: int = 2,
+    retries: int = 8,
+    fallback: str = "slower",
     progress=None,
 ) -> Aggregate:
     """A collision-compacted aggregate (module docstring), not cached.
 
     Args:
-        n_grains: grains before any loss, a power of two.
+        n_grains: grains, a power of two.
         growth_velocity: Vg, relative speed of every merge (m/s).
         radius: grain radius R (m).
         material: a :class:`grainsim.material.Material`.
-        seed: seed of numpy.random.default_rng; the same seed gives the same aggregate.
+        seed: seed (>= 0) of the random streams; the same seed gives the same aggregate.
         xi_c: critical rolling displacement of the JKR contacts (m).
         dt_factor: time step as a fraction of the shortest JKR spring period.
-        max_time: longest simulated time of one merge (t_c).
+        max_time: longest simulated time of one merge collision (T_n).
         dem_from: smallest cluster size merged by a DEM collision (see CompactedParams).
+        retries: collisions at each velocity after the first that came apart.
+        fallback: "slower" or "largest" (see :mod:`grainsim.generators.merge`).
         progress: optional object with ``level(level, merges, grains)``,
-            ``check(t_tc, contacts_per_grain, streak)`` and ``merged(facts)``
-            (see :class:`CompactionProgress`).
+            ``attempt(number, velocity)``, ``check(t_tn, contacts_per_grain, streak)``
+            and ``merged(facts)`` (see :class:`CompactionProgress`).
 
     Returns:
         The aggregate, centre of mass at the origin, every contact at the
         JKR rest distance 2R - delta_0; its provenance records the
-        parameters and, per level, the merges' facts (grains lost, simulated
-        time, settled or not, residual vibration, wall time).
+        parameters and, per level, the merges' facts (how often each rule
+        of the completion rule fired, collisions run, the slowest velocity
+        used, grains lost, simulated time, settled or not, residual
+        vibration, wall time).
     """
     from grainsim.timestep import choose_time_step, time_unit
-    from grainsim_jkr.model import MODEL, JKRParams
+    from grainsim_jkr.model import MODEL, JKRParams, jkr_constants
 
     params = CompactedParams(
         grains=n_grains, growth_velocity=growth_velocity, xi_c=xi_c, seed=seed, dt_factor=dt_factor,
-        max_time=max_time, dem_from=dem_from,
+        max_time=max_time, dem_from=dem_from, retries=retries, fallback=fallback,
     )
+    if not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be a whole number >= 0, got {seed!r}")
     progress = progress or _NoProgress()
     wall0, cpu0 = time.perf_counter(), time.process_time()
     jkr = JKRParams(xi_c=params.xi_c)
     models = [(MODEL, jkr)]
-    mass = material.grain_mass(radius)
-    dt, _, _ = choose_time_step(models, material, radius, mass, params.dt_factor)
-    t_c = time_unit(material, radius)
-    setup = _Setup(
+    dt, _, _ = choose_time_step(models, material, radius, material.grain_mass(radius), params.dt_factor)
+    unit = time_unit(material, radius)
+    setup = MergeSetup(
         radius=radius,
         material=material,
         models=models,
         dt=dt,
-        t_c=t_c,
+        time_unit=unit,
         growth_velocity=params.growth_velocity,
-        max_steps=max(1, math.ceil(params.max_time * t_c / dt)),
-        check_steps=max(1, math.ceil(CHECK_INTERVAL_TC * t_c / dt)),
+        max_steps=max(1, math.ceil(params.max_time * unit / dt)),
+        check_steps=max(1, math.ceil(CHECK_INTERVAL_TN * unit / dt)),
         rest_distance=MODEL.rest_distance(jkr, material, radius, radius),
+        seed=seed,
+        retries=params.retries,
+        fallback=params.fallback,
     )
-    rng = np.random.default_rng(seed)
     levels = []
     first = min(n_grains, params.dem_from)
-    clusters = _first_clusters(n_grains, first, setup, rng)
+    clusters = _first_clusters(n_grains, first, setup)
     level = first.bit_length() - 1
     while len(clusters) > 1:
         level += 1
@@ -398,14 +279,16 @@ def compacted(
         progress.level(level, merges, sum(c.n_grains for c in clusters))
         t0 = time.perf_counter()
         merged, facts = [], []
-        for a, b in zip(clusters[0::2], clusters[1::2]):
-            product, fact = _merge(a, b, setup, rng, progress.check)
+        for index, (a, b) in enumerate(zip(clusters[0::2], clusters[1::2])):
+            product, fact = merge(a, b, setup, level, index, progress)
             merged.append(product)
             facts.append(fact)
             progress.merged(fact)
         levels.append(_level_summary(level, clusters, merged, facts, time.perf_counter() - t0))
         clusters = merged
     final = clusters[0]
+    v_eff = _effective_velocity(levels)
+    mass, e_roll = material.grain_mass(radius), jkr_constants(jkr, material, radius)["E_roll"]
     parameters = {**attrs.asdict(params), "radius": float(radius)}
     provenance = make_provenance("compacted", parameters, seed)
     provenance.update(
@@ -413,9 +296,15 @@ def compacted(
             "algorithm": ALGORITHM,
             "material": attrs.asdict(material),
             "dt_s": dt,
-            "t_c_s": t_c,
+            "time_unit_s": unit,
             "lost_grains": n_grains - final.n_grains,
             "all_settled": all(level["settled"] == level["merges"] for level in levels),
+            "rules": {rule: sum(level["rules"][rule] for level in levels) for rule in RULES},
+            "collisions": sum(level["collisions"] for level in levels),
+            "retries": sum(level["retries"] for level in levels),
+            "effective_growth_velocity": v_eff,
+            "growth_energy_ratio": _energy_ratio(params.growth_velocity, mass, e_roll),
+            "effective_growth_energy_ratio": None if v_eff is None else _energy_ratio(v_eff, mass, e_roll),
             "levels": levels,
             "wall_seconds": time.perf_counter() - wall0,
             "cpu_seconds": time.process_time() - cpu0,
@@ -424,16 +313,37 @@ def compacted(
     return attrs.evolve(final, provenance=provenance)
 
 
+def _energy_ratio(velocity: float, mass: float, e_roll: float) -> float:
+    """E_k / E_roll with E_k = m V^2 / 4 (SPEC section 5)."""
+    return mass * velocity**2 / 4.0 / e_roll
+
+
+def _effective_velocity(levels) -> float | None:
+    """sqrt of the mean V^2 of the DEM merges, each weighted by the grains it merged (so every
+    level weighs the same); a first-touch merge counts V = 0. None without DEM merges."""
+    grains = sum(level["grains_in"] for level in levels)
+    if not grains:
+        return None
+    return math.sqrt(sum(level["grains_in"] * level["velocity_squared_mean"] for level in levels) / grains)
+
+
 def _level_summary(level, clusters, merged, facts, wall):
+    times = [f["time_tn"] for f in facts]
     return {
         "level": level,
         "merges": len(facts),
         "grains_in": int(sum(c.n_grains for c in clusters)),
         "grains_out": int(sum(c.n_grains for c in merged)),
         "lost_grains": int(sum(f["lost_grains"] for f in facts)),
+        "rules": {rule: sum(f["rule"] == rule for f in facts) for rule in RULES},
+        "collisions": int(sum(f["collisions"] for f in facts)),
+        "retries": int(sum(f["retries"] for f in facts)),
+        "velocity_min": float(min(f["velocity"] for f in facts)),
+        "velocity_squared_mean": float(np.mean([f["velocity"] ** 2 for f in facts])),
+        "grazing_mean": float(np.mean([f["grazing"] for f in facts])),
         "settled": int(sum(f["settled"] for f in facts)),
-        "time_tc_max": float(max(f["time_tc"] for f in facts)),
-        "time_tc_median": float(np.median([f["time_tc"] for f in facts])),
+        "time_tn_max": float(max(times)),
+        "time_tn_median": float(np.median(times)),
         "steps": int(sum(f["steps"] for f in facts)),
         "residual_kinetic_fraction_max": float(max(f["residual_kinetic_fraction"] for f in facts)),
         "rest_residual_R_max": float(max(f["rest_residual_R"] for f in facts)),
@@ -446,7 +356,7 @@ def _level_summary(level, clusters, merged, facts, wall):
 
 class CompactionProgress:
     """A rich progress display, one bar per level (merges done / merges), with the
-    current merge's simulated time, contacts per grain and settle streak.
+    current merge's try and velocity, simulated time, contacts per grain and settle streak.
 
     Use as a context manager; pass it as ``progress`` to :func:`compacted`.
     """
@@ -465,6 +375,7 @@ class CompactionProgress:
             transient=False,
         )
         self._task = None
+        self._attempt = ""
 
     def __enter__(self):
         self._progress.__enter__()
@@ -480,9 +391,14 @@ class CompactionProgress:
             f"{self.label} level {level}: {merges} x ({size}+{size})", total=merges, status=""
         )
 
-    def check(self, t_tc, contacts_per_grain, streak):
+    def attempt(self, number, velocity):
+        self._attempt = f"try {number} at {velocity:.3g} m/s, "
+
+    def check(self, t_tn, contacts_per_grain, streak):
         self._progress.update(
-            self._task, status=f"t = {t_tc:7.0f} t_c, {contacts_per_grain:.2f} contacts/grain, quiet {streak}/{QUIET_CHECKS}"
+            self._task,
+            status=f"{self._attempt}t = {t_tn:6.0f} T_n, {contacts_per_grain:.2f} contacts/grain, "
+            f"quiet {streak}/{QUIET_CHECKS}",
         )
 
     def merged(self, facts):
@@ -539,7 +455,7 @@ def compacted_cached(params: CompactedParams, radius: float, material, progress=
     agg = compacted(
         params.grains, params.growth_velocity, radius, material, params.seed,
         xi_c=params.xi_c, dt_factor=params.dt_factor, max_time=params.max_time, dem_from=params.dem_from,
-        progress=progress,
+        retries=params.retries, fallback=params.fallback, progress=progress,
     )
     if path is not None:
         save_aggregate(agg, path)
