@@ -75,6 +75,33 @@ def test_make_compacted_uses_the_cache(tmp_path, capsys, cache):
     assert agg.provenance["parameters"]["xi_c"] == 2e-10
 
 
+def test_info_shows_the_completion_rule_of_a_compacted_aggregate(tmp_path, capsys):
+    # 8 grains at 20 m/s: the 2 + 2 merges come apart and the rule fires.
+    out = tmp_path / "c.npz"
+    argv = ["aggregate", "make", "compacted", "--growth-velocity", "20", "--grains", "8", "--quiet", "--out", str(out)]
+    assert run(capsys, *argv)[0] == 0
+    data = info_json(capsys, out)
+    assert data["grains"] == 8 and data["lost_grains"] == 0
+    assert [level["level"] for level in data["levels"]] == [2, 3]
+    for level in data["levels"]:
+        assert sum(level["rules"].values()) == level["merges"]
+    assert data["rules"] == {rule: sum(level["rules"][rule] for level in data["levels"]) for rule in data["rules"]}
+    assert data["collisions"] > 3  # 3 merges, at least one retried
+    assert data["growth_energy_ratio"] > data["effective_growth_energy_ratio"] > 0
+    code, text, _ = run(capsys, "aggregate", "info", str(out))
+    assert code == 0 and "merges per level" in text and "first_touch" in text
+
+
+def test_make_compacted_largest_fallback_loses_grains(tmp_path, capsys):
+    out = tmp_path / "c.npz"
+    argv = ["aggregate", "make", "compacted", "--growth-velocity", "20", "--grains", "8", "--retries", "0",
+            "--fallback", "largest", "--quiet", "--out", str(out)]
+    assert run(capsys, *argv)[0] == 0
+    data = info_json(capsys, out)
+    assert data["grains"] < 8 and data["lost_grains"] == 8 - data["grains"]
+    assert data["rules"]["largest"] > 0 and data["collisions"] == 3
+
+
 def test_info_json_has_the_documented_keys(tmp_path, capsys):
     out = tmp_path / "a.npz"
     run(capsys, "aggregate", "make", "bcca", "--grains", "256", "--out", str(out))

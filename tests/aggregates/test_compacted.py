@@ -6,12 +6,22 @@ import pytest
 from scipy.spatial import cKDTree
 
 import grainsim
-from grainsim.aggregates import bcca, mean_contacts_per_grain
+from grainsim.aggregates import bcca, bpca, mean_contacts_per_grain
 from grainsim.generators import GeneratorContext
 from grainsim.generators import compacted as cmod
 from grainsim.generators.builtin import BCCAParams, make_bcca
 from grainsim.generators.compacted import CompactedParams, compacted, compacted_cached
-from grainsim.generators.merge import QUIET_CHECKS, SettleWatch
+from grainsim.generators import merge as merge_module
+from grainsim.generators.merge import (
+    QUIET_CHECKS,
+    RULES,
+    SLOWER_FACTOR,
+    SLOWER_RUNGS,
+    MergeSetup,
+    SettleWatch,
+    first_touch_merge,
+    try_stream,
+)
 from grainsim.aggregates.rest import relax_to_rest
 from grainsim.material import Material
 from grainsim.scenes import SCENES, place_pair
@@ -92,10 +102,154 @@ def test_contacts_per_grain_exceed_bcca_and_rise_with_growth_velocity(slow_64, f
 
 
 def test_same_seed_same_aggregate():
-    a = compacted(8, 2.0, R, MATERIAL, seed=4)
-    b = compacted(8, 2.0, R, MATERIAL, seed=4)
+    # At 20 m/s the completion rule retries and slows down (checked below), so
+    # every path of the rule is covered by the seeded streams.
+    a = compacted(8, 20.0, R, MATERIAL, seed=4)
+    b = compacted(8, 20.0, R, MATERIAL, seed=4)
+    assert a.provenance["retries"] > 0
     assert np.array_equal(a.positions, b.positions)
     assert np.array_equal(a.contacts, b.contacts)
+    assert a.provenance["rules"] == b.provenance["rules"]
+
+
+# --------------------------------------------------------------------------- the completion rule at 20 m/s
+
+
+@pytest.fixture(scope="module")
+def at_20():
+    """32 grains grown at Vg = 20 m/s (seed 1), by default and by the literal SPEC procedure."""
+    return compacted(32, 20.0, R, MATERIAL, seed=1), compacted(32, 20.0, R, MATERIAL, seed=1, retries=0,
+                                                                 fallback="largest")
+
+
+def test_every_grain_is_kept_at_20_m_s(at_20):
+    """The source grew 1024-grain aggregates at up to 20 m/s. One collision per
+    merge with the largest product going on (retries = 0, fallback = "largest",
+    the generator before the completion rule) keeps 3 of 32 grains at 20 m/s
+    with this seed: most 2 + 2 merges bounce or fragment (about 1 in 50 sticks).
+    The default rule must deliver all 32, and can only do so by firing."""
+    agg, literal = at_20
+    assert literal.n_grains < 16 and literal.provenance["lost_grains"] == 32 - literal.n_grains
+    assert literal.provenance["rules"]["largest"] > 0
+    assert agg.n_grains == 32 and agg.provenance["lost_grains"] == 0
+    rules = agg.provenance["rules"]
+    assert rules["retry"] + rules["slower"] > 0 and rules["largest"] == 0
+
+
+def test_the_20_m_s_product_is_one_cluster_at_rest(at_20):
+    from grainsim.analysis import fragment_labels
+
+    agg, _ = at_20
+    assert fragment_labels(agg.n_grains, agg.contacts).max() == 0
+    assert np.allclose(contact_lengths(agg), REST, rtol=0, atol=1e-9 * R)
+    assert not non_contact_pairs_within(agg, 2 * R)
+
+
+def test_provenance_counts_every_merge_once(at_20):
+    prov = at_20[0].provenance
+    levels = prov["levels"]
+    assert [level["merges"] for level in levels] == [8, 4, 2, 1]
+    for level in levels:
+        assert sum(level["rules"].values()) == level["merges"]
+        assert level["grains_out"] == level["grains_in"] and level["lost_grains"] == 0
+        # Every merge ran its first collision; the retries are among the collisions.
+        assert level["merges"] + level["retries"] <= level["collisions"]
+        assert 0.0 <= level["velocity_min"] <= 20.0
+    assert prov["rules"] == {rule: sum(level["rules"][rule] for level in levels) for rule in RULES}
+    assert prov["collisions"] == sum(level["collisions"] for level in levels)
+    # The slower fallback lowers the velocity of some merges, never raises one.
+    assert 0.0 < prov["effective_growth_velocity"] < 20.0
+    assert prov["effective_growth_energy_ratio"] < prov["growth_energy_ratio"]
+
+
+# --------------------------------------------------------------------------- the completion rule, scripted
+
+
+class ScriptedCollide:
+    """Stands in for merge.collide: the tries listed in ``complete_at`` (counted from 1)
+    keep both clusters, the others lose grains. Records (velocity, random state) per try."""
+
+    def __init__(self, complete, partial, complete_at=()):
+        self.complete, self.partial, self.complete_at = complete, partial, set(complete_at)
+        self.calls = []
+
+    def __call__(self, a, b, setup, velocity, rng, on_check=None, give_up_apart=False):
+        self.calls.append((velocity, rng.bit_generator.state["state"]["state"], give_up_apart))
+        product = self.complete if len(self.calls) in self.complete_at else self.partial
+        facts = {"steps": 10, "lost_grains": a.n_grains + b.n_grains - product.n_grains, "grazing": 0.5}
+        return product, facts
+
+
+@pytest.fixture
+def pair():
+    a, b = bcca(4, R, REST, seed=1), bcca(4, R, REST, seed=2)
+    return a, b, bcca(8, R, REST, seed=3), bpca(6, R, REST, seed=4)
+
+
+def scripted_setup(fallback="slower", retries=3):
+    return MergeSetup(radius=R, material=MATERIAL, models=MODELS, dt=DT, time_unit=1.0, growth_velocity=10.0,
+                      max_steps=1, check_steps=1, rest_distance=REST, seed=5, retries=retries, fallback=fallback)
+
+
+def draw_state(draw):
+    return try_stream(5, 3, 7, draw).bit_generator.state["state"]["state"]
+
+
+@pytest.mark.parametrize(
+    "complete_at, rule, velocities, draws",
+    [
+        ((1,), "first", [10.0], [0]),
+        ((3,), "retry", [10.0] * 3, [0, 1, 2]),
+        # All 1 + 3 draws at Vg come apart; the first draw goes on at 0.8 Vg, then 0.64 Vg.
+        ((6,), "slower", [10.0] * 4 + [8.0, 6.4], [0, 1, 2, 3, 0, 0]),
+    ],
+)
+def test_completion_rule_order(monkeypatch, pair, complete_at, rule, velocities, draws):
+    a, b, complete, partial = pair
+    collide = ScriptedCollide(complete, partial, complete_at)
+    monkeypatch.setattr(merge_module, "collide", collide)
+    product, facts = merge_module.merge(a, b, scripted_setup(), 3, 7, cmod._NoProgress())
+    assert product is complete
+    assert facts["rule"] == rule
+    assert [v for v, _, _ in collide.calls] == pytest.approx(velocities)
+    assert [state for _, state, _ in collide.calls] == [draw_state(d) for d in draws]
+    assert facts["collisions"] == len(velocities) and facts["steps"] == 10 * len(velocities)
+    assert facts["retries"] == min(len(velocities), 4) - 1
+    assert facts["velocity"] == pytest.approx(velocities[-1])
+    assert all(give_up for _, _, give_up in collide.calls)  # a failed try stops once apart
+
+
+def test_completion_rule_ends_with_a_first_touch_merge(monkeypatch, pair):
+    a, b, complete, partial = pair
+    collide = ScriptedCollide(complete, partial)
+    monkeypatch.setattr(merge_module, "collide", collide)
+    product, facts = merge_module.merge(a, b, scripted_setup(), 3, 7, cmod._NoProgress())
+    assert len(collide.calls) == 4 + SLOWER_RUNGS
+    assert collide.calls[-1][0] == pytest.approx(10.0 * SLOWER_FACTOR**SLOWER_RUNGS)
+    assert facts["rule"] == "first_touch" and facts["velocity"] == 0.0 and facts["lost_grains"] == 0
+    assert product.n_grains == 8
+
+
+def test_largest_fallback_keeps_the_largest_product_of_the_tries(monkeypatch, pair):
+    a, b, complete, partial = pair
+    collide = ScriptedCollide(complete, partial)
+    monkeypatch.setattr(merge_module, "collide", collide)
+    product, facts = merge_module.merge(a, b, scripted_setup("largest", retries=2), 3, 7, cmod._NoProgress())
+    assert product is partial and facts["rule"] == "largest" and facts["collisions"] == 3
+    assert not any(give_up for _, _, give_up in collide.calls)  # each try runs until settled
+
+
+def test_first_touch_merge_joins_two_clusters_at_rest():
+    from grainsim.analysis import fragment_labels
+
+    a, b = bcca(16, R, REST, seed=1), bcca(16, R, REST, seed=2)
+    setup = scripted_setup()
+    product, facts = first_touch_merge(a, b, setup, try_stream(1, 5, 0, 0))
+    assert product.n_grains == 32 and facts["lost_grains"] == 0
+    assert fragment_labels(32, product.contacts).max() == 0
+    assert len(product.contacts) >= len(a.contacts) + len(b.contacts) + 1
+    assert np.allclose(contact_lengths(product), REST, rtol=0, atol=1e-9 * R)
+    assert not non_contact_pairs_within(product, 2 * R)
 
 
 def test_dem_from_merges_small_clusters_at_first_touch():
@@ -107,7 +261,7 @@ def test_dem_from_merges_small_clusters_at_first_touch():
 @pytest.mark.parametrize(
     "change",
     [{"grains": 12}, {"grains": 0}, {"growth_velocity": 0.0}, {"growth_velocity": -1.0}, {"xi_c": 0.0},
-     {"dem_from": 1}, {"dem_from": 6}],
+     {"dem_from": 1}, {"dem_from": 6}, {"retries": -1}, {"retries": 1.5}, {"fallback": "faster"}],
 )
 def test_parameters_are_validated(change):
     with pytest.raises(ValueError):
@@ -156,7 +310,23 @@ def test_settle_watch_waits_while_two_aggregates_approach():
     for _ in range(2 * QUIET_CHECKS):
         sim.advance(50)  # 2R at 1 m/s takes ~10^4 steps: still in free flight
         assert not watch.check(sim)
+        assert not watch.apart
     assert not watch.settled
+
+
+def test_settle_watch_sees_receding_clusters_apart():
+    a = bcca(16, R, REST, seed=1)
+    placed = place_pair(a, a, -1.0, 0.0, 2 * R, touch_distance=2 * R)  # negative speed: receding
+    scene = Scene(
+        material=MATERIAL, models=MODELS, touch=0, pos=placed.pos, vel=placed.vel, phi=placed.phi,
+        radius=placed.radii, mass=np.full(32, MASS), pairs=placed.pairs,
+        pair_models=np.zeros(len(placed.pairs), dtype=np.int64),
+    )
+    sim = Simulation(scene, DT, 0.2 * R)
+    watch = SettleWatch(collision_energy=16 * MASS / 4)
+    sim.advance(50)
+    watch.check(sim)
+    assert watch.apart and watch.labels.max() == 1
 
 
 def test_place_pair_stops_the_gap_short_of_the_first_touch():
@@ -266,7 +436,8 @@ def test_cache_returns_the_saved_aggregate_and_keys_on_parameters(cache):
     assert hit_again and path_again == path
     assert np.array_equal(again.positions, made.positions) and again.provenance == made.provenance
     for other in (attrs.evolve(params, growth_velocity=3.0), attrs.evolve(params, xi_c=3e-9),
-                  attrs.evolve(params, seed=4)):
+                  attrs.evolve(params, seed=4), attrs.evolve(params, retries=2),
+                  attrs.evolve(params, fallback="largest")):
         assert cmod.cache_path(other, R, MATERIAL) != path
     assert cmod.cache_path(params, 2 * R, MATERIAL) != path
     assert cmod.cache_path(params, R, attrs.evolve(MATERIAL, gamma=0.2)) != path
