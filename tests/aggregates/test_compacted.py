@@ -90,10 +90,10 @@ def test_product_is_one_cluster_with_every_contact_at_rest(slow_64, fast_64):
 def test_contacts_per_grain_exceed_bcca_and_rise_with_growth_velocity(slow_64, fast_64):
     # BCCA aggregates are trees: 2 - 2/N = 1.97 contacts per grain. Every
     # compacted one is connected, hence at least that. Robustness: at 64 grains
-    # Vg = 5 m/s gives 2.5-2.7 over seeds 1-6 (each merge closes many loops),
-    # Vg = 1 m/s 1.97-2.1 (at most a few loops); the gap of 0.3 is several
-    # times the seed-to-seed spread of either, and both runs share the seed,
-    # i.e. the same random orientations and impact parameters.
+    # Vg = 5 m/s gives 2.66-2.91 over seeds 1-6 (each merge closes many loops),
+    # Vg = 1 m/s 2.00-2.16 (at most a few loops); the thresholds sit 0.4 below
+    # the smallest gap, and both runs share the seed, i.e. the same random
+    # draws of every first try.
     tree = 2 - 2 / 64
     z_slow, z_fast = mean_contacts_per_grain(slow_64), mean_contacts_per_grain(fast_64)
     assert z_slow >= tree
