@@ -297,16 +297,20 @@ def test_settle_watch_settles_an_aggregate_at_rest(slow_64):
     assert watch.settled
 
 
-def test_settle_watch_waits_while_two_aggregates_approach():
+def watched_pair(velocity):
+    """Two 16-grain BCCA clusters 2R apart, approaching at ``velocity`` (m/s; negative: receding)."""
     a = bcca(16, R, REST, seed=1)
-    placed = place_pair(a, a, 1.0, 0.0, 2 * R, touch_distance=2 * R)
+    placed = place_pair(a, a, velocity, 0.0, 2 * R, touch_distance=2 * R)
     scene = Scene(
         material=MATERIAL, models=MODELS, touch=0, pos=placed.pos, vel=placed.vel, phi=placed.phi,
         radius=placed.radii, mass=np.full(32, MASS), pairs=placed.pairs,
         pair_models=np.zeros(len(placed.pairs), dtype=np.int64),
     )
-    sim = Simulation(scene, DT, 0.2 * R)
-    watch = SettleWatch(collision_energy=16 * MASS / 4)
+    return Simulation(scene, DT, 0.2 * R), SettleWatch(collision_energy=16 * MASS / 4)
+
+
+def test_settle_watch_waits_while_two_aggregates_approach():
+    sim, watch = watched_pair(1.0)
     for _ in range(2 * QUIET_CHECKS):
         sim.advance(50)  # 2R at 1 m/s takes ~10^4 steps: still in free flight
         assert not watch.check(sim)
@@ -315,15 +319,7 @@ def test_settle_watch_waits_while_two_aggregates_approach():
 
 
 def test_settle_watch_sees_receding_clusters_apart():
-    a = bcca(16, R, REST, seed=1)
-    placed = place_pair(a, a, -1.0, 0.0, 2 * R, touch_distance=2 * R)  # negative speed: receding
-    scene = Scene(
-        material=MATERIAL, models=MODELS, touch=0, pos=placed.pos, vel=placed.vel, phi=placed.phi,
-        radius=placed.radii, mass=np.full(32, MASS), pairs=placed.pairs,
-        pair_models=np.zeros(len(placed.pairs), dtype=np.int64),
-    )
-    sim = Simulation(scene, DT, 0.2 * R)
-    watch = SettleWatch(collision_energy=16 * MASS / 4)
+    sim, watch = watched_pair(-1.0)
     sim.advance(50)
     watch.check(sim)
     assert watch.apart and watch.labels.max() == 1
