@@ -69,11 +69,11 @@ def add_aggregate_parser(sub) -> None:
     c = msub.add_parser("compacted", help="BCCA hierarchy with every merge a JKR collision at Vg (cached)")
     c.add_argument("--growth-velocity", type=float, required=True, metavar="V", help="growth velocity Vg (m/s)")
     c.add_argument("--xi-c", type=float, default=2.0e-10, help="critical rolling displacement (m, default 2e-10)")
-    c.add_argument("--grains", type=int, default=1024, help="grains before losses, a power of two (default 1024)")
+    c.add_argument("--grains", type=int, default=1024, help="grains, a power of two (default 1024)")
     c.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
     c.add_argument("--dt-factor", type=float, default=0.1, help="time step / shortest spring period (default 0.1)")
     c.add_argument("--retries", type=int, default=8,
-                   help="collisions at each velocity after the first that came apart (default 8)")
+                   help="further collisions at Vg, each with a new draw, after the first came apart (default 8)")
     c.add_argument("--fallback", choices=("slower", "largest"), default="slower",
                    help="when every try at Vg came apart: slower velocities, then first touch (default), "
                    "or the largest product (grains lost)")

@@ -119,7 +119,7 @@ from grainsim.validators import one_of, positive
 
 ALGORITHM = 2
 """Version of this procedure; part of the cache key. Bump it when a change alters the aggregates made.
-2: the completion rule (retries, slower fallback), per-try random streams, times in T_n."""
+2: the completion rule (retries, slower fallback), a random stream per draw, times in T_n."""
 
 MAX_TIME_TN = 7920.0
 """Default longest simulated time of one merge, in T_n (50 000 t_c)."""
@@ -161,11 +161,12 @@ class CompactedParams:
     """Smallest cluster size merged by a DEM collision; smaller clusters merge at first touch
     as in BCCA. 2 (SPEC): only the singles are paired without a collision."""
     retries: int = attrs.field(default=8, validator=_count)
-    """Collisions at each velocity after the first that came apart, each with new random
+    """Further collisions at Vg after the first came apart, each with new random
     orientations and impact parameter (:mod:`grainsim.generators.merge`)."""
     fallback: str = attrs.field(default="slower", validator=one_of(*FALLBACKS))
-    """When every try at Vg came apart: "slower" (the highest slower velocity that keeps the
-    clusters together, then first touch) or "largest" (the largest product goes on, grains lost)."""
+    """When every try at Vg came apart: "slower" (the first draw at the highest slower velocity
+    that keeps the clusters together, else at first touch) or "largest" (the largest product of
+    the tries goes on, grains lost)."""
 
 
 # --------------------------------------------------------------------------- the generator
@@ -226,7 +227,7 @@ def compacted(
         dt_factor: time step as a fraction of the shortest JKR spring period.
         max_time: longest simulated time of one merge collision (T_n).
         dem_from: smallest cluster size merged by a DEM collision (see CompactedParams).
-        retries: collisions at each velocity after the first that came apart.
+        retries: further collisions at Vg, each with a new draw, after the first came apart.
         fallback: "slower" or "largest" (see :mod:`grainsim.generators.merge`).
         progress: optional object with ``level(level, merges, grains)``,
             ``attempt(number, velocity)``, ``check(t_tn, contacts_per_grain, streak)``
