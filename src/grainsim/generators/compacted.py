@@ -115,7 +115,7 @@ from grainsim.aggregates.aggregate import make_provenance
 from grainsim.aggregates.rest import REST_TOLERANCE, relax_to_rest
 from grainsim.generators.merge import CHECK_INTERVAL_TN, FALLBACKS, QUIET_CHECKS, RULES, MergeSetup, merge
 from grainsim.jit import cache_root as jit_cache_root
-from grainsim.validators import one_of, positive
+from grainsim.validators import one_of, optional, positive, seed, stable_dt_factor
 
 ALGORITHM = 2
 """Version of this procedure; part of the cache key. Bump it when a change alters the aggregates made.
@@ -151,9 +151,9 @@ class CompactedParams:
     """Growth velocity Vg (m/s): relative speed of every merge collision."""
     xi_c: float = attrs.field(default=2.0e-10, validator=positive)
     """Critical rolling displacement of the JKR contacts during growth (m)."""
-    seed: int | None = None
+    seed: int | None = attrs.field(default=None, validator=optional(seed))
     """Random seed; default: derived from the run's seed and the aggregate's position."""
-    dt_factor: float = attrs.field(default=0.1, validator=positive)
+    dt_factor: float = attrs.field(default=0.1, validator=stable_dt_factor)
     """Time step as a fraction of the shortest JKR spring period."""
     max_time: float = attrs.field(default=MAX_TIME_TN, validator=positive)
     """Longest simulated time of one merge collision, in T_n (a merge normally settles long before)."""
