@@ -98,3 +98,15 @@ def test_power_law_fit():
     assert noisy.left_out == 1 and noisy.points == 5                  # the zero cannot enter a log-log fit
     none = power_law_fit([1.0, 2.0], [0.0, 0.0])
     assert not none.ok and none.left_out == 2 and none.describe() == "no fit"
+
+
+def test_a_store_that_cannot_be_read_is_noted_not_fatal(tmp_path):
+    from grainsim.validation.campaigns import find_campaigns
+
+    axes = {"sinter.beta": [0.7], "collision.velocity": [10.0], "seed": [1]}
+    make_campaign(tmp_path / "validation", "bcca", axes, bcca_summary)
+    (tmp_path / "validation" / "broken").mkdir()
+    (tmp_path / "validation" / "broken" / "results.sqlite").write_bytes(b"garbage" * 100)
+    campaigns, problems = find_campaigns(tmp_path / "validation")
+    assert [c.name for c in campaigns] == ["bcca"]
+    assert len(problems) == 1 and problems[0].startswith("broken: not read (") and "results.sqlite" in problems[0]

@@ -115,6 +115,15 @@ def _matches(run: Run, key: str, raw: str) -> bool:
     return value == wanted
 
 
+def row_facts(store_path, row: dict, config: dict) -> dict:
+    """:func:`run_facts` of a store row's decoded ``config``; InputError naming the store and the
+    row when the config is not one grainsim wrote."""
+    try:
+        return run_facts(config)
+    except (TypeError, ValueError, AttributeError, KeyError, IndexError) as exc:
+        raise InputError(f"{store_path}: row {row['point_id']!r}: the config is not one grainsim wrote ({exc})") from None
+
+
 def load_runs(directory: str | Path, where: list[str] | None = None) -> list[Run]:
     """The finished runs of a sweep directory, filtered by ``KEY=VALUE`` conditions."""
     with open_store(directory, must_exist=True) as store:
@@ -123,11 +132,7 @@ def load_runs(directory: str | Path, where: list[str] | None = None) -> list[Run
     runs = []
     for r in rows:
         config = json_column(where_from, r, "config")
-        try:
-            facts = run_facts(config)
-        except (TypeError, ValueError, AttributeError, KeyError, IndexError) as exc:
-            raise InputError(f"{where_from}: row {r['point_id']!r}: the config is not one grainsim wrote ({exc})") from None
-        runs.append(Run(facts, json_column(where_from, r, "summary"), config))
+        runs.append(Run(row_facts(where_from, r, config), json_column(where_from, r, "summary"), config))
     for condition in where or ():
         key, sep, raw = condition.partition("=")
         if not sep:

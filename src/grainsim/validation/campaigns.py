@@ -10,7 +10,6 @@ finished run even while the sweep that writes it goes on.
 
 from __future__ import annotations
 
-import json
 import math
 import sqlite3
 from pathlib import Path
@@ -18,9 +17,9 @@ from typing import Iterable
 
 import attrs
 
-from grainsim.sweeps.figures import Run, run_facts
+from grainsim.sweeps.figures import Run, row_facts
 from grainsim.sweeps.spec import canonical_json
-from grainsim.sweeps.store import open_store
+from grainsim.sweeps.store import Store, json_column, open_store
 
 
 @attrs.frozen
@@ -44,20 +43,23 @@ class WalFlush:
         return f"write-ahead log flushed ({self.log_bytes / 1024:.0f} kB)"
 
 
-def flush_wal(path: str | Path, timeout: float = 30.0) -> WalFlush:
-    """Copy the write-ahead log of the SQLite file ``path`` into the file and truncate the log.
+def flush_wal(path: str | Path) -> WalFlush:
+    """Copy the write-ahead log of the results store ``path`` into the store's file and
+    truncate the log.
 
-    Safe while a sweep writes the store: the checkpoint waits (up to ``timeout`` s) for the
-    writer's transaction to end, and what it copies are committed transactions only.
+    Safe while a sweep writes the store: the checkpoint waits (up to the store's 30 s busy
+    timeout) for the writer's transaction to end, and copies committed transactions only.
+    The store is opened as :class:`grainsim.sweeps.store.Store` does (checked first).
     """
-    log = Path(f"{path}-wal")
+    with Store(path) as store:
+        return _checkpoint(store)
+
+
+def _checkpoint(store: Store) -> WalFlush:
+    log = Path(f"{store.path}-wal")
     size = log.stat().st_size if log.exists() else 0
-    conn = sqlite3.connect(path, timeout=timeout)
-    try:
-        busy, frames, _ = conn.execute("PRAGMA wal_checkpoint(TRUNCATE)").fetchone()
-    finally:
-        conn.close()
-    return WalFlush(Path(path), frames != -1, bool(busy), size)
+    busy, frames, _ = store.conn.execute("PRAGMA wal_checkpoint(TRUNCATE)").fetchone()
+    return WalFlush(store.path, frames != -1, bool(busy), size)
 
 
 @attrs.frozen
@@ -113,23 +115,24 @@ class Campaign:
         return out
 
 
-def _entry(campaign: str, row: dict) -> Entry:
-    config = json.loads(row["config"])
-    summary = json.loads(row["summary"]) if row["status"] == "done" and row["summary"] else None
+def _entry(campaign: str, row: dict, store_path: Path) -> Entry:
+    config = json_column(store_path, row, "config")
+    done = row["status"] == "done" and row["summary"] is not None
     return Entry(
         campaign=campaign, point_id=row["point_id"], idx=row["idx"] if row["idx"] is not None else -1,
-        status=row["status"], params=json.loads(row["params"]), config=config, facts=run_facts(config),
-        summary=summary, seconds=row["run_seconds"],
+        status=row["status"], params=json_column(store_path, row, "params"), config=config,
+        facts=row_facts(store_path, row, config), summary=json_column(store_path, row, "summary") if done else None,
+        seconds=row["run_seconds"],
     )
 
 
 def load_campaign(directory: str | Path) -> Campaign:
     """Flush the WAL of ``directory/results.sqlite``, then read all its rows."""
     directory = Path(directory)
-    flush = flush_wal(directory / "results.sqlite")
     with open_store(directory, must_exist=True) as store:
+        flush = _checkpoint(store)
         rows = store.rows()
-    return Campaign(directory.name, directory, tuple(_entry(directory.name, r) for r in rows), flush)
+    return Campaign(directory.name, directory, tuple(_entry(directory.name, r, store.path) for r in rows), flush)
 
 
 def find_campaigns(results: str | Path) -> tuple[list[Campaign], list[str]]:
