@@ -1,4 +1,5 @@
-"""The ``grainsim`` command line: run, plugins, constants, aggregate, sweep.
+"""The ``grainsim`` command line: run, plugins, constants, aggregate, sweep,
+plot, criterion, validation.
 
 Errors are reported in one place, :func:`main`, as one line on stderr:
 a :class:`grainsim.errors.UserError` (config, input file, output location,
@@ -129,6 +130,9 @@ def parser() -> argparse.ArgumentParser:
     from grainsim.sweeps.commands import add_sweep_parsers
 
     add_sweep_parsers(sub)
+    from grainsim.validation.commands import add_validation_parser
+
+    add_validation_parser(sub)
     return p
 
 
