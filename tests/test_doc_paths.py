@@ -59,14 +59,8 @@ def test_the_scan_finds_paths():
     assert {"docs/accuracy.md", "configs/bcca_beta07.yaml", "benchmarks/phases.py", "pyproject.toml"} <= names
 
 
-BEING_WRITTEN = {"docs/validation.md": "the validation campaign's report (issue 12) is on its way"}
-"""Paths named before the file lands: expected to fail (xfail) only while they are missing."""
-
-
 @pytest.mark.parametrize("where, path", named_paths())
 def test_named_path_exists(where, path):
     if path in ("SPEC.md", "DESIGN.md"):
         pytest.skip("the project brief's documents live outside the repository")
-    if path in BEING_WRITTEN and not (ROOT / path).exists():
-        pytest.xfail(BEING_WRITTEN[path])
     assert (ROOT / path).exists(), f"{where} names {path}, which does not exist"
