@@ -98,11 +98,16 @@ def approach_speed(sim) -> float:
 
 
 def connected(sim, labels) -> bool:
-    """Whether the two input aggregates are joined by contacts (one fragment, for a scene of one group)."""
-    groups = sim.scene.groups
+    """Whether the two input aggregates are joined: one fragment holds more than half of the
+    mass of each (so a bounce that swapped a few grains is not a connection); for a scene of
+    one group, whether it is one fragment."""
+    s, groups = sim.state, sim.scene.groups
     if groups.max() < 1:
         return bool(labels.max() == 0)
-    return bool(np.intersect1d(labels[groups == 0], labels[groups == 1]).size)
+    n = int(labels.max()) + 1
+    shares = [np.bincount(labels[groups == g], s.mass[groups == g], minlength=n) / s.mass[groups == g].sum()
+              for g in (0, 1)]
+    return bool(np.any((shares[0] > 0.5) & (shares[1] > 0.5)))
 
 
 class OutcomeObserver(Observer):
