@@ -61,3 +61,18 @@ def test_what_is_not_named_is_not_compiled():
     source = kernel_source([m for m, _ in models], touch)
     assert "grainsim_jkr" in source
     assert "grainsim_sinter" not in source and "grainsim_rough" not in source
+
+
+def test_connected_means_one_fragment_holds_most_of_both_aggregates():
+    """A bounce that swapped a grain is no connection; a merged pair is, with debris off."""
+    from types import SimpleNamespace
+
+    from grainsim.observers.fragments import connected
+
+    groups = np.array([0, 0, 0, 0, 1, 1, 1, 1])
+    sim = SimpleNamespace(state=SimpleNamespace(mass=np.ones(8)), scene=SimpleNamespace(groups=groups))
+    swapped = np.array([0, 0, 0, 1, 1, 1, 1, 0])  # each piece holds one grain of the other aggregate
+    merged = np.array([0, 0, 0, 0, 0, 0, 0, 1])  # one grain came off
+    assert not connected(sim, swapped)
+    assert connected(sim, merged)
+    assert not connected(sim, np.array([0, 0, 0, 0, 1, 1, 1, 1]))
