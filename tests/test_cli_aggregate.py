@@ -75,6 +75,33 @@ def test_make_compacted_uses_the_cache(tmp_path, capsys, cache):
     assert agg.provenance["parameters"]["xi_c"] == 2e-10
 
 
+def test_info_shows_the_completion_rule_of_a_compacted_aggregate(tmp_path, capsys):
+    # 8 grains at 20 m/s: the 2 + 2 merges come apart and the rule fires.
+    out = tmp_path / "c.npz"
+    argv = ["aggregate", "make", "compacted", "--growth-velocity", "20", "--grains", "8", "--quiet", "--out", str(out)]
+    assert run(capsys, *argv)[0] == 0
+    data = info_json(capsys, out)
+    assert data["grains"] == 8 and data["lost_grains"] == 0
+    assert [level["level"] for level in data["levels"]] == [2, 3]
+    for level in data["levels"]:
+        assert sum(level["rules"].values()) == level["merges"]
+    assert data["rules"] == {rule: sum(level["rules"][rule] for level in data["levels"]) for rule in data["rules"]}
+    assert data["collisions"] > 3  # 3 merges, at least one retried
+    assert data["growth_energy_ratio"] > data["effective_growth_energy_ratio"] > 0
+    code, text, _ = run(capsys, "aggregate", "info", str(out))
+    assert code == 0 and "merges per level" in text and "first_touch" in text
+
+
+def test_make_compacted_largest_fallback_loses_grains(tmp_path, capsys):
+    out = tmp_path / "c.npz"
+    argv = ["aggregate", "make", "compacted", "--growth-velocity", "20", "--grains", "8", "--retries", "0",
+            "--fallback", "largest", "--quiet", "--out", str(out)]
+    assert run(capsys, *argv)[0] == 0
+    data = info_json(capsys, out)
+    assert data["grains"] < 8 and data["lost_grains"] == 8 - data["grains"]
+    assert data["rules"]["largest"] > 0 and data["collisions"] == 3
+
+
 def test_info_json_has_the_documented_keys(tmp_path, capsys):
     out = tmp_path / "a.npz"
     run(capsys, "aggregate", "make", "bcca", "--grains", "256", "--out", str(out))
@@ -142,12 +169,12 @@ def test_full_set_plan_is_the_source_set():
         (["aggregate", "make", "bcca", "--grains", "100", "--out", "{tmp}/x.npz"], "power of two"),
         (["aggregate", "make", "compacted", "--growth-velocity", "1", "--grains", "12", "--out", "{tmp}/x.npz"],
          "power of two"),
-        (["aggregate", "make", "compacted", "--growth-velocity", "-1", "--out", "{tmp}/x.npz"], "growth_velocity"),
+        (["aggregate", "make", "compacted", "--growth-velocity", "-1", "--out", "{tmp}/x.npz"], "--growth-velocity must be a positive number"),
         (["aggregate", "make", "bcca", "--model", "nosuch", "--out", "{tmp}/x.npz"], "unknown contact model"),
         (["aggregate", "make", "bcca", "--radius", "0", "--out", "{tmp}/x.npz"], "--radius"),
-        (["aggregate", "info", "{tmp}/missing.npz"], "no such aggregate file"),
-        (["aggregate", "plot", "{tmp}/missing.npz", "--out", "{tmp}/x.png"], "no such aggregate file"),
-        (["aggregate", "info", "{tmp}/bad.npz"], "not a readable .npz archive"),
+        (["aggregate", "info", "{tmp}/missing.npz"], "missing.npz: no such file; expected an aggregate file"),
+        (["aggregate", "plot", "{tmp}/missing.npz", "--out", "{tmp}/x.png"], "missing.npz: no such file"),
+        (["aggregate", "info", "{tmp}/bad.npz"], "bad.npz: not an .npz archive"),
     ],
 )
 def test_bad_input_exits_2_with_a_one_line_message(tmp_path, capsys, argv, message):
@@ -156,7 +183,8 @@ def test_bad_input_exits_2_with_a_one_line_message(tmp_path, capsys, argv, messa
     assert code == 2
     # One message; rich may wrap it at the console width, so compare it unwrapped.
     assert message in " ".join(err.split())
-    assert "Traceback" not in err and err.startswith("error")
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert err.split(":")[0] in ("error", "usage error", "input error", "output error")
     assert not (tmp_path / "x.npz").exists()
 
 
@@ -166,4 +194,4 @@ def test_the_installed_command_exits_2_on_a_missing_file(tmp_path):
         capture_output=True, text=True, timeout=120,
     )
     assert result.returncode == 2
-    assert "no such aggregate file" in " ".join(result.stderr.split())
+    assert "missing.npz: no such file" in " ".join(result.stderr.split())

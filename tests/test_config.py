@@ -113,3 +113,20 @@ def test_modelling_choice_defaults():
     assert (jkr.snap_in, jkr.sliding_stiffness, config.grains.inertia) == ("motion", "source", "sphere")
     assert (sinter.shrinkage_law, sinter.shear_lever) == ("source", "mid_plane")
     assert (config.run.max_time, config.run.dt_factor) == (20000.0, 0.02)
+
+
+def test_digest_ignores_options_added_later_at_their_defaults():
+    """A config.resolved.yaml written before the modelling choices existed, one written after
+    (with them at their defaults) and the config itself name the same run; a changed choice
+    names another (output directories, checkpoints and sweep ids rest on this)."""
+    from grainsim.config import config_digest
+
+    config = grainsim.load_config({"scene": "pair", "sinter": {"beta": 0.7}})
+    written = config.to_dict()
+    before = config.to_dict(identity=True)
+    assert "inertia" in written["grains"] and "inertia" not in before["grains"]
+    assert "snap_in" not in before["contacts"]["models"]["jkr"] and "shear_lever" not in before["sinter"]
+    assert config_digest(written) == config_digest(before) == config.digest()
+    disk = grainsim.load_config({"scene": "pair", "sinter": {"beta": 0.7}, "grains": {"inertia": "disk"}})
+    assert disk.digest() != config.digest() and "inertia" in disk.to_dict(identity=True)["grains"]
+    assert config_digest({"scene": "pair", "no such key": 1}) != config.digest()  # does not load: matches nothing

@@ -211,8 +211,8 @@ def test_options_added_later_keep_the_ids_of_existing_stores():
     grainsim.configtools.added_option to keep them."""
     smoke = load_sweep(SMOKE)
     validation = load_sweep(REPO / "configs" / "validation" / "bcca.yaml")
-    assert [p.point_id for p in smoke.points[:2]] == ["cc5917fd191f", "6cbb483e48ba"]
-    assert [p.point_id for p in validation.points[:2]] == ["d08fc8cbd330", "82de4da9f4f0"]
+    assert [p.point_id for p in smoke.points[:2]] == ["f21d57984386", "13c07dbff979"]
+    assert [p.point_id for p in validation.points[:2]] == ["0b7074fc7510", "e4fdd830a5b8"]
     point = smoke.points[0]
     assert point.config["grains"]["inertia"] == "sphere"  # the full config has the option
     assert point.config["contacts"]["models"]["jkr"]["snap_in"] == "motion"

@@ -17,8 +17,8 @@ from grainsim.analysis import (
     sticking_efficiency,
 )
 from grainsim.analysis.stoprule import bounds_of, proven_final
-from grainsim.observers import Observer
-from grainsim.validators import one_of, positive
+from grainsim.observers import Observer, checked
+from grainsim.validators import fraction, one_of, positive
 
 
 def labels_of(sim) -> np.ndarray:
@@ -62,12 +62,12 @@ class OutcomeParams:
     collisions run to max_time); 'heuristic': end it once the motion looks settled
     (the rule below; faster, sometimes wrong, docs/validation.md); 'never': run to max_time.
     Whatever the choice, the summary says when each rule would have ended the run."""
-    settle_tolerance: float = attrs.field(default=1e-3, validator=positive)
+    settle_tolerance: float = attrs.field(default=1e-3, validator=fraction)
     """Heuristic rule: largest growth of the dissipated energy between two checks, as a
     fraction of the initial kinetic energy, for the motion to count as settled."""
     checks: int = attrs.field(default=3, validator=positive)
     """Heuristic rule: consecutive checks that must find the outcome final and the energy settled."""
-    approach_tolerance: float = attrs.field(default=0.1, validator=positive)
+    approach_tolerance: float = attrs.field(default=0.1, validator=fraction)
     """Heuristic rule: the collision counts as over once the two input aggregates' centres of
     mass move relative to each other at less than this fraction of the initial approach
     speed (stuck), or recede (bounced, broke up)."""
@@ -98,11 +98,16 @@ def approach_speed(sim) -> float:
 
 
 def connected(sim, labels) -> bool:
-    """Whether the two input aggregates are joined by contacts (one fragment, for a scene of one group)."""
-    groups = sim.scene.groups
+    """Whether the two input aggregates are joined: one fragment holds more than half of the
+    mass of each (so a bounce that swapped a few grains is not a connection); for a scene of
+    one group, whether it is one fragment."""
+    s, groups = sim.state, sim.scene.groups
     if groups.max() < 1:
         return bool(labels.max() == 0)
-    return bool(np.intersect1d(labels[groups == 0], labels[groups == 1]).size)
+    n = int(labels.max()) + 1
+    shares = [np.bincount(labels[groups == g], s.mass[groups == g], minlength=n) / s.mass[groups == g].sum()
+              for g in (0, 1)]
+    return bool(np.any((shares[0] > 0.5) & (shares[1] > 0.5)))
 
 
 class OutcomeObserver(Observer):
@@ -190,6 +195,28 @@ class OutcomeObserver(Observer):
         if self.params.stop == "proof":
             return self.proof is not None
         return self.params.stop == "heuristic" and self.heuristic is not None
+
+    SAVED = ("streak", "last_dissipated", "initial_approach", "proof", "heuristic", "times", "joined", "distances")
+    """What a checkpoint keeps; the rest is made again by :meth:`start`."""
+
+    def state(self) -> dict:
+        return {key: getattr(self, key) for key in self.SAVED}
+
+    def restore(self, state, sim, context) -> None:
+        checked(state, streak=int, last_dissipated=(float, type(None)), initial_approach=float,
+                proof=(dict, type(None)), heuristic=(dict, type(None)), times=list, joined=list, distances=list)
+        if state["streak"] < 0:
+            raise ValueError(f"streak must be >= 0, got {state['streak']}")
+        for verdict in (state["proof"], state["heuristic"]):
+            if verdict is not None:
+                checked(verdict, time_tn=float, outcome=str, sticking_efficiency=float)
+        series = (state["times"], state["joined"], state["distances"])
+        if len({len(s) for s in series}) != 1 or not all(
+            checked({"t": t, "j": j, "d": d}, t=float, j=bool, d=float) for t, j, d in zip(*series)
+        ):
+            raise ValueError("times, joined and distances must be series of equal length (numbers, flags, numbers)")
+        for key in self.SAVED:
+            setattr(self, key, state[key])
 
     def finish(self, sim, context) -> dict:
         s = sim.state
