@@ -15,12 +15,16 @@ import grainsim
 from grainsim.api import prepare
 
 
-def standard_config(sintered: bool, grains: int = 1024, velocity: float = 10.0, overrides=()):
-    """The source's head-on collision of two BCCA aggregates (JKR, or beta = 0.7 necks)."""
+def standard_config(sintered: bool, grains: int = 1024, velocity: float = 10.0, overrides=(), dimensions: int = 2):
+    """The source's head-on collision of two BCCA aggregates (JKR, or beta = 0.7 necks); with
+    ``dimensions=3`` the same in space (the scene of configs/3d/bcca_nonsintered.yaml)."""
+    collision = {"velocity": velocity, "aggregates": [{"generator": "bcca", "grains": grains}]}
+    if dimensions != 2:
+        collision["dimensions"] = dimensions
     data = {
         "seed": 1,
         "scene": "collision",
-        "collision": {"velocity": velocity, "aggregates": [{"generator": "bcca", "grains": grains}]},
+        "collision": collision,
         "contacts": {"touch": "jkr", "models": {"jkr": {"xi_c": 2e-10}}},
     }
     if sintered:

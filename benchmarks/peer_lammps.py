@@ -1,7 +1,7 @@
 """The standard 2 x 1024 BCCA collision in grainsim and in LAMMPS, side by side, one core each.
 
     OMP_NUM_THREADS=1 python benchmarks/peer_lammps.py [--grains 1024] [--steps 1000] [--repeats 10]
-                                                      [--scenes jkr,sintered] [--keep DIR]
+                                                      [--scenes jkr,sintered,jkr3d] [--keep DIR]
                                                       [--windows contact,compression,late
                                                        [--velocities 3.2,10,30,50] [--states DIR] [--profile]]
 
@@ -10,6 +10,8 @@ packages ``lammps`` and ``mpich``). Both codes get the SAME grains: positions,
 velocities, radii and masses exported from the grainsim scene that
 ``benchmarks.common.standard_config`` describes (head-on, Vc = 10 m/s, 0.1 um
 ice), the same time step (grainsim's ``sim.dt``) and the same number of steps.
+Scenes: ``jkr`` and ``sintered`` (beta = 0.7) in 2D, ``jkr3d`` the JKR scene in
+3D (configs/3d/bcca_nonsintered.yaml: 3D BCCA, spins about all three axes).
 
 Window. Both codes start at t = 0 and are advanced, untimed, by the same
 number of steps W: the step at which grainsim first sees a contact between the
@@ -36,8 +38,9 @@ over the window (profiling kernel, untimed run of the same steps).
 LAMMPS runs serially (one MPI rank, OMP_NUM_THREADS=1, no suffix) through its
 Python module: ``pair_style granular`` with ``jkr`` (cohesion = gamma) +
 ``mindlin`` + ``rolling sds``, undamped, ``fix nve/sphere`` (without ``disc``,
-so I = 2/5 m R^2 as in grainsim), ``fix enforce2d``, the same neighbour skin;
-for the sintered scene ``atom_style bpm/sphere``, ``bond_style bpm/rotational``
+so I = 2/5 m R^2 as in grainsim), ``fix enforce2d`` in 2D, the same neighbour skin;
+in 3D also ``twisting marshall`` (LAMMPS's one twisting model without free
+constants; its stiffness differs from grainsim's, see the docs); for the sintered scene ``atom_style bpm/sphere``, ``bond_style bpm/rotational``
 for the necks and ``fix nve/bpm/sphere``. The input is written out with
 ``--keep DIR`` (in.jkr.lmp, data.jkr, ...). See "LAMMPS comparison: setup and caveats" in
 docs/performance.md.
@@ -75,6 +78,15 @@ from peer_state import WINDOWS, cached_window_states, g, to_contact, write_data 
 from grainsim.api import prepare  # noqa: E402
 from grainsim.kernel.clock import restart  # noqa: E402
 from grainsim.timestep import time_unit  # noqa: E402
+
+SCENES = {"jkr": ("jkr", False, 2), "sintered": ("sintered_beta07", True, 2), "jkr3d": ("jkr3d", False, 3)}
+"""``--scenes`` entry -> (JSON key, sintered, dimensions)."""
+
+
+def scene_name(sintered: bool, dimensions: int) -> str:
+    """The ``--scenes`` entry of a scene (also the stem of its LAMMPS files)."""
+    return ("sintered" if sintered else "jkr") + ("3d" if dimensions == 3 else "")
+
 
 # --------------------------------------------------------------------- LAMMPS
 
@@ -134,7 +146,10 @@ def lammps_coefficients(sim) -> dict:
         "mu_roll": jkr["k_r"] * jkr["xi_c"] / (2.0 * f_c),
         "jkr_constants": {k: jkr[k] for k in ("a0", "F_c", "delta_0", "delta_c", "k_t", "u_t_c", "k_r", "xi_c")},
         "rstar": rstar,
+        "dimensions": sim.dimensions,
     }
+    if sim.dimensions == 3:
+        coeffs["twisting"] = marshall_twisting(coeffs, jkr, material.G)
     try:
         neck = model_constants(sim, "sinter", float(sim.scene.reference_radius))
     except KeyError:
@@ -154,13 +169,38 @@ def lammps_coefficients(sim) -> dict:
     return coeffs
 
 
+def marshall_twisting(coeffs: dict, jkr: dict, shear_modulus: float) -> dict:
+    """LAMMPS's ``twisting marshall`` at the equilibrium contact beside grainsim's 3D twisting
+    spring (grainsim_jkr.law3d): Marshall's constants come from the tangential model, stiffness
+    k_tw = 1/2 k a^2 with mindlin's coefficient k (so it grows as a^2, grainsim's is fixed at a0)
+    and a torque capped at 2/3 mu_s a (F_ne + 2 F_c); grainsim's k_tw = 16/3 G a0^3 and phi_c =
+    1/(16 pi) (Dominik & Tielens 1997)."""
+    from grainsim_jkr.law3d import PHI_C, TWIST_FACTOR
+
+    a0, f_c = jkr["a0"], jkr["F_c"]
+    k_lammps = 0.5 * coeffs["mindlin_k"] * a0**2
+    k_grainsim = TWIST_FACTOR * shear_modulus * a0**3
+    cap_lammps = 2.0 / 3.0 * coeffs["mu_s"] * a0 * 2.0 * f_c
+    return {
+        "model": "marshall",
+        "k_tw_at_a0_lammps": k_lammps,
+        "k_tw_grainsim": k_grainsim,
+        "critical_torque_at_rest_lammps": cap_lammps,
+        "critical_torque_grainsim": k_grainsim * PHI_C,
+        "critical_angle_at_rest_lammps": cap_lammps / k_lammps,
+        "critical_angle_grainsim": PHI_C,
+    }
+
+
 def pair_coeff_line(c: dict) -> str:
-    """JKR + Mindlin + rolling SDS, all damping coefficients zero (see :func:`lammps_coefficients`)."""
+    """JKR + Mindlin + rolling SDS (+ twisting Marshall in 3D), all damping coefficients zero
+    (see :func:`lammps_coefficients`)."""
     return (
         f"pair_coeff * * jkr {g(c['E'])} 0.0 {g(c['nu'])} {g(c['gamma'])} "
         f"damping velocity "
         f"tangential mindlin {g(c['mindlin_k'])} 0.0 {g(c['mu_s'])} "
         f"rolling sds {g(c['k_roll'])} 0.0 {g(c['mu_roll'])}"
+        + (" twisting marshall" if "twisting" in c else "")
     )
 
 
@@ -172,10 +212,11 @@ def lammps_input(sim, data: Path, sintered: bool, coeffs: dict) -> str:
     mass = float(sim.state.mass[0])
     assert np.all(sim.state.mass == mass), "one grain mass assumed"
     pair = pair_coeff_line(c)
+    flat = sim.dimensions == 2
     head = [
         "units si",
-        "dimension 2",
-        "boundary s s p",
+        f"dimension {sim.dimensions}",
+        "boundary s s " + ("p" if flat else "s"),
         f"atom_style {'bpm/sphere' if sintered else 'sphere'}",
         "atom_modify map array",
     ]
@@ -203,7 +244,7 @@ def lammps_input(sim, data: Path, sintered: bool, coeffs: dict) -> str:
         f"neighbor {g(sim.skin)} bin",
         "neigh_modify delay 0 every 1 check yes",
         f"fix integrate all {'nve/bpm/sphere' if sintered else 'nve/sphere'}",
-        "fix twod all enforce2d",
+        *(["fix twod all enforce2d"] if flat else []),
         f"timestep {g(sim.dt)}",
         "compute pl_all all pair/local dist force",
         "compute pl_A A pair/local dist force",
@@ -226,7 +267,7 @@ class LammpsRun:
         self.sintered = sintered
         self.n = sim.state.n_grains
         self.steps = 0
-        name = ("sintered" if sintered else "jkr") + tag
+        name = scene_name(sintered, sim.dimensions) + tag
         data = workdir / f"data.{name}"
         write_data(data, sim, sintered)
         self.coeffs = lammps_coefficients(sim)
@@ -275,7 +316,8 @@ class LammpsRun:
         w = np.asarray(self.lmp.numpy.extract_atom("omega"))[: self.n]
         m = np.asarray(self.lmp.numpy.extract_atom("rmass"))[: self.n]
         r = np.asarray(self.lmp.numpy.extract_atom("radius"))[: self.n]
-        kin = 0.5 * float(np.sum(m[:, None] * v[:, :2] ** 2) + np.sum(0.4 * m * r**2 * w[:, 2] ** 2))
+        # in 2D enforce2d keeps v_z and the in-plane spins at zero
+        kin = 0.5 * float(np.sum(m[:, None] * v**2) + np.sum(0.4 * m * r**2 * np.sum(w**2, axis=1)))
         return {
             "atoms": int(self.lmp.get_natoms()),
             "atoms_lost": self.n - int(self.lmp.get_natoms()),
@@ -298,8 +340,8 @@ def lammps_jkr_pair_check(module, coeffs: dict, radius: float, mass: float) -> d
     lmp = module.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     lmp.commands_string(
         f"""units si
-dimension 2
-boundary f f p
+dimension {coeffs["dimensions"]}
+boundary f f {"p" if coeffs["dimensions"] == 2 else "f"}
 atom_style sphere
 atom_modify map array
 comm_modify vel yes
@@ -356,7 +398,8 @@ def grainsim_contacts(sim) -> dict:
 
 def grainsim_kinetic(sim) -> float:
     s = sim.state
-    return 0.5 * float(np.sum(s.mass[:, None] * s.vel**2) + np.sum(s.inertia * s.omega**2))
+    spin2 = np.reshape(s.omega**2, (s.n_grains, -1)).sum(axis=1)  # omega: (N,) in 2D, (N, 3) in 3D
+    return 0.5 * float(np.sum(s.mass[:, None] * s.vel**2) + np.sum(s.inertia * spin2))
 
 
 # ---------------------------------------------------------------------- bench
@@ -413,8 +456,8 @@ def timings(gs: list, lm: list, n: int) -> dict:
     }
 
 
-def measure(module, sintered: bool, grains: int, steps: int, repeats: int, workdir: Path) -> dict:
-    sim, facts = prepare(standard_config(sintered, grains))
+def measure(module, sintered: bool, grains: int, steps: int, repeats: int, workdir: Path, dimensions: int = 2) -> dict:
+    sim, facts = prepare(standard_config(sintered, grains, dimensions=dimensions))
     n = sim.state.n_grains
     t0 = time.perf_counter()
     lmp = LammpsRun(module, sim, sintered, workdir)
@@ -477,7 +520,7 @@ def measure_windows(module, sintered: bool, grains: int, velocity: float, window
     start = sim.snapshot()
     sim.advance(1)  # compiles or loads the kernel, outside the timings
     sim.restore_snapshot(start)
-    tag = f"{'sintered' if sintered else 'jkr'}_v{velocity:g}_n{grains}"
+    tag = f"{scene_name(sintered, 2)}_v{velocity:g}_n{grains}"
     t0 = time.perf_counter()
     states = cached_window_states(sim, config, unit, windows, cache, tag)
     to_windows = time.perf_counter() - t0
@@ -543,7 +586,7 @@ def main():
     p.add_argument("--grains", type=int, default=1024, help="grains per aggregate")
     p.add_argument("--steps", type=int, default=1000, help="steps per timed chunk")
     p.add_argument("--repeats", type=int, default=10, help="timed chunks per code (interleaved)")
-    p.add_argument("--scenes", default="jkr,sintered", help="comma list of jkr, sintered")
+    p.add_argument("--scenes", default="jkr,sintered", help=f"comma list of {', '.join(SCENES)}")
     p.add_argument("--keep", type=Path, default=None, help="write the LAMMPS inputs, data files and logs here")
     p.add_argument("--windows", default=None,
                    help=f"comma list of {', '.join(WINDOWS)}: time these windows of whole collisions instead of "
@@ -556,12 +599,14 @@ def main():
                    help="with --windows: also run each window's steps with grainsim's profiling kernel (untimed)")
     a = p.parse_args()
     scenes = [s.strip() for s in a.scenes.split(",") if s.strip()]
-    unknown = set(scenes) - {"jkr", "sintered"}
+    unknown = set(scenes) - set(SCENES)
     if unknown:
-        p.error(f"unknown scenes {sorted(unknown)}")
+        p.error(f"unknown scenes {sorted(unknown)}; expected some of {', '.join(SCENES)}")
     windows = [w.strip() for w in (a.windows or "").split(",") if w.strip()]
     if set(windows) - set(WINDOWS):
         p.error(f"unknown windows {sorted(set(windows) - set(WINDOWS))}; expected some of {', '.join(WINDOWS)}")
+    if windows and any(SCENES[s][2] == 3 for s in scenes):
+        p.error("--windows: 2D scenes only (jkr, sintered); jkr3d has the default window")
     try:
         velocities = [float(v) for v in a.velocities.split(",")]
     except ValueError:
@@ -581,13 +626,13 @@ def main():
         workdir.mkdir(parents=True, exist_ok=True)
         cache = a.states or (a.keep / "states" if a.keep else Path(tempfile.gettempdir()) / "peer_lammps_states")
         for scene in scenes:
-            key = "jkr" if scene == "jkr" else "sintered_beta07"
+            key, sintered, dimensions = SCENES[scene]
             if not windows:
-                result[key] = measure(module, scene == "sintered", a.grains, a.steps, a.repeats, workdir)
+                result[key] = measure(module, sintered, a.grains, a.steps, a.repeats, workdir, dimensions)
                 continue
             for v in velocities:
                 result.setdefault("windows", {}).setdefault(key, {})[f"{v:g}"] = measure_windows(
-                    module, scene == "sintered", a.grains, v, windows, a.steps, a.repeats, workdir, cache, a.profile)
+                    module, sintered, a.grains, v, windows, a.steps, a.repeats, workdir, cache, a.profile)
                 # what is measured so far, in case a long run is stopped
                 (workdir / "windows_so_far.json").write_text(json.dumps(result, indent=1))
     result["machine"]["load_average_end"] = [round(x, 2) for x in os.getloadavg()]

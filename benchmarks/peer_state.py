@@ -187,11 +187,15 @@ def neck_pairs(sim) -> np.ndarray:
 
 def write_data(path: Path, sim, sintered: bool) -> None:
     """LAMMPS data file of the grainsim simulation's grains as they are now (positions,
-    velocities, spins, radii, masses) and, if sintered, its intact necks as bonds."""
+    velocities, spins, radii, masses) and, if sintered, its intact necks as bonds; a 2D
+    scene in the plane z = 0, spinning about z."""
     s, scene = sim.state, sim.scene
     n = s.n_grains
     span = np.abs(s.pos).max() + 4.0 * s.radius.max()
     r_max = float(s.radius.max())
+    pos, vel = (np.pad(a, ((0, 0), (0, 3 - a.shape[1]))) for a in (s.pos, s.vel))
+    spin = s.omega if s.omega.ndim == 2 else np.pad(s.omega[:, None], ((0, 0), (2, 0)))
+    z_lim = span if sim.dimensions == 3 else r_max
     pairs = neck_pairs(sim) if sintered else np.zeros((0, 2), dtype=np.int64)
     lines = ["grainsim scene (benchmarks/peer_lammps.py)", "", f"{n} atoms", "1 atom types"]
     if sintered:
@@ -200,7 +204,7 @@ def write_data(path: Path, sim, sintered: bool) -> None:
         "",
         f"{g(-span)} {g(span)} xlo xhi",
         f"{g(-span)} {g(span)} ylo yhi",
-        f"{g(-r_max)} {g(r_max)} zlo zhi",
+        f"{g(-z_lim)} {g(z_lim)} zlo zhi",
         "",
         "Atoms # " + ("bpm/sphere" if sintered else "sphere"),
         "",
@@ -208,15 +212,11 @@ def write_data(path: Path, sim, sintered: bool) -> None:
     for i in range(n):
         d = 2.0 * s.radius[i]
         rho = s.mass[i] / (4.0 / 3.0 * math.pi * s.radius[i] ** 3)  # mass is set exactly again after read_data
-        x, y = s.pos[i]
-        if sintered:
-            lines.append(f"{i + 1} {scene.groups[i] + 1} 1 {g(d)} {g(rho)} {g(x)} {g(y)} 0.0")
-        else:
-            lines.append(f"{i + 1} 1 {g(d)} {g(rho)} {g(x)} {g(y)} 0.0")
+        molecule = f" {scene.groups[i] + 1}" if sintered else ""
+        lines.append(f"{i + 1}{molecule} 1 {g(d)} {g(rho)} " + " ".join(g(x) for x in pos[i]))
     lines += ["", "Velocities", ""]
     for i in range(n):
-        vx, vy = s.vel[i]
-        lines.append(f"{i + 1} {g(vx)} {g(vy)} 0.0 0.0 0.0 {g(s.omega[i])}")
+        lines.append(f"{i + 1} " + " ".join(g(x) for x in (*vel[i], *spin[i])))
     if sintered:
         lines += ["", "Bonds", ""]
         for k, (i, j) in enumerate(pairs):
