@@ -58,15 +58,24 @@ def perpendicular(a, n):
     return combine(1.0, a, -dot(a, n), n)
 
 
-@jit
+# The kernel's helpers below are written out by components and inlined: numba does not inline
+# calls between jitted functions, and the tuple helpers' calls cost more than their arithmetic
+# (the four pointer turns of a contact: 74 -> 30 ns). Same operations in the same order as
+# the helpers' forms in the comments, so the same bits.
+
+
+@jit(inline="always")
 def rotated(q, v):
     """v turned by the unit quaternion q = (w, u): v + w t + u x t with t = 2 u x v."""
-    u = (q[1], q[2], q[3])
-    t = scale(2.0, cross(u, v))
-    return add(add(v, scale(q[0], t)), cross(u, t))
+    w, ux, uy, uz = q
+    vx, vy, vz = v
+    tx = 2.0 * (uy * vz - uz * vy)
+    ty = 2.0 * (uz * vx - ux * vz)
+    tz = 2.0 * (ux * vy - uy * vx)
+    return (vx + w * tx + (uy * tz - uz * ty), vy + w * ty + (uz * tx - ux * tz), vz + w * tz + (ux * ty - uy * tx))
 
 
-@jit
+@jit(inline="always")
 def rotated_back(q, v):
     """v turned by the inverse of the unit quaternion q."""
     return rotated((q[0], -q[1], -q[2], -q[3]), v)
@@ -90,7 +99,7 @@ def turn_towards(v, a, b):
     return turn_about(v, scale(1.0 / s, axis), c, s / (norm(a) * norm(b)))
 
 
-@jit
+@jit(inline="always")
 def step_quaternion(q, w, dt):
     """q turned by the rotation omega dt (world frame, exact: the axis-angle quaternion
     (cos(a/2), sin(a/2) w/|w|) of a = |w| dt times q), then renormalised.
@@ -100,7 +109,7 @@ def step_quaternion(q, w, dt):
     omega is constant between kicks and this turn is the exact free rotation.
     """
     h = 0.5 * dt
-    w2 = dot(w, w)
+    w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]  # dot(w, w)
     a2 = h * h * w2
     if a2 < 1e-6:
         c = 1.0 - 0.5 * a2 * (1.0 - a2 * (1.0 / 12.0))

@@ -68,18 +68,18 @@ def new_contact_model(mdata, i, j, ai, aj):
     # </generated:claim>
 
 
-@jit
+@jit(inline="always")
 def quaternion(rot, g):
     return rot[g, 0], rot[g, 1], rot[g, 2], rot[g, 3]
 
 
-@jit
+@jit(inline="always")
 def vector(a, k, c):
     """Columns c, c+1, c+2 of row k of ``a``."""
     return a[k, c], a[k, c + 1], a[k, c + 2]
 
 
-@jit
+@jit(inline="always")
 def store(a, k, c, v):
     a[k, c] = v[0]
     a[k, c + 1] = v[1]
@@ -129,12 +129,16 @@ def add_contact(i, j, mid, tag, nc, dist, rot, radius, ci, cj, cmodel, cptr, cst
     return OK
 
 
-@jit
+@jit(inline="always")
 def separation(pos, i, j):
-    """(distance, unit vector from j to i)."""
-    d = (pos[i, 0] - pos[j, 0], pos[i, 1] - pos[j, 1], pos[i, 2] - pos[j, 2])
-    dist = norm(d)
-    return dist, scale(1.0 / dist, d)
+    """(distance, unit vector from j to i); ``norm`` and ``scale`` written out (inlined, as the
+    pointer turns of grainsim.vectors3: the same bits)."""
+    dx = pos[i, 0] - pos[j, 0]
+    dy = pos[i, 1] - pos[j, 1]
+    dz = pos[i, 2] - pos[j, 2]
+    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+    inv = 1.0 / dist
+    return dist, (inv * dx, inv * dy, inv * dz)
 
 
 @jit
@@ -171,7 +175,7 @@ def open_contacts(pairs, mids, pos, rot, radius, ci, cj, cmodel, cptr, cstate, g
     return OK
 
 
-@jit
+@jit(inline="always")
 def contact_geometry(pos, rot, cptr, k, i, j):
     """(dist, nc, n1, n2, t1, t2) of contact k, the pointers in the world frame."""
     dist, nc = separation(pos, i, j)
