@@ -81,6 +81,13 @@ def test_modelling_choices_are_facts(tmp_path):
     assert (old["snap_in"], old["inertia"], old["shear_lever"], old["max_time"]) == ("motion", "sphere", "mid_plane", 20000.0)
 
 
+def test_a_3d_run_is_never_pooled_with_a_2d_one():
+    flat = figures.run_facts({"collision": {"velocity": 10.0}})
+    deep = figures.run_facts({"collision": {"velocity": 10.0, "dimensions": 3}})
+    assert (flat["dimensions"], deep["dimensions"]) == (2, 3)
+    assert {k for k in flat if flat[k] != deep[k]} == {"dimensions"}
+
+
 def test_means_and_standard_deviations(bcca):
     runs = figures.load_runs(bcca)
     assert len(runs) == 18

@@ -5,7 +5,7 @@ its *facts*, read from its resolved config: ``beta`` (the sintering degree,
 beta_0 = 0.1237 for a run without sintering), ``velocity`` (Vc), ``xi_c``
 (of the JKR contacts), ``generator`` and ``grains`` (of the first aggregate),
 ``vg`` and ``growth_xi_c`` (growth velocity and xi_c of a compacted
-aggregate), and the modelling choices (``CHOICES``: run length, dt factor,
+aggregate), ``dimensions`` (2 or 3, of the scene), and the modelling choices (``CHOICES``: run length, dt factor,
 snap-in, sliding stiffness, inertia, shrinkage law, shear lever, damping time,
 adhesion hysteresis; as
 configured, also where a choice has no effect, e.g. the shrinkage law of an
@@ -128,6 +128,7 @@ def run_facts(config: dict) -> dict:
         "grains": first.get("grains"),
         "vg": vg,
         "growth_xi_c": growth_xi_c,
+        "dimensions": int(block.get("dimensions", 2)),
         **choices,
     }
 
