@@ -38,17 +38,21 @@ NEAR_FACE_COLOR = "#2b5c8a"
 FAR_FADE = 0.85
 
 
-def depth_projection(positions: np.ndarray, contacts: np.ndarray | None = None):
+def depth_projection(positions: np.ndarray, contacts: np.ndarray | None = None, depth_range=None):
     """A 3D aggregate's picture seen from +z: returns (order, xy, faces, contacts): ``order`` the
     grains from the farthest (lowest z) to the nearest, ``xy`` their (N, 2) projected centres in
     that order, ``faces`` their (N, 4) RGBA face colours (NEAR_FACE_COLOR at the largest z,
     faded linearly in z towards white, by FAR_FADE at the smallest), ``contacts`` renumbered
-    in that order (None stays None)."""
+    in that order (None stays None). ``depth_range`` (low, high) sets the z of the farthest and
+    the nearest shade (default: the positions' own; several pictures compared side by side share one)."""
     positions = np.asarray(positions, dtype=float)
     order = np.argsort(positions[:, 2], kind="stable")
     z = positions[order, 2]
-    span = z[-1] - z[0] if len(z) else 0.0
-    farness = (z[-1] - z) / span if span > 0 else np.zeros(len(z))
+    if depth_range is None:
+        depth_range = (z[0], z[-1]) if len(z) else (0.0, 0.0)
+    low, high = depth_range
+    span = high - low
+    farness = np.clip((high - z) / span, 0.0, 1.0) if span > 0 else np.zeros(len(z))
     near = np.array(to_rgba(NEAR_FACE_COLOR))
     faces = near + FAR_FADE * farness[:, None] * (np.array([1.0, 1.0, 1.0, 1.0]) - near)
     if contacts is not None:

@@ -5,10 +5,14 @@ coloured by kind, broken sintered necks are marked on the grain surface.
 A frame is a dict:
 
 * ``positions`` (N, 2), ``radii`` (N,): grain centres and radii, SI units;
+  (N, 3) positions are a 3D scene, drawn as its projection onto the x-y
+  plane seen from +z with the depth shading of the 3D aggregate pictures
+  (:func:`grainsim.aggregates.depth_projection`: the nearest grains darkest,
+  drawn last), one depth scale shared by all panels so that motion along z shows;
 * ``pairs`` (M, 2) int and ``pair_kinds`` (M,): the contacts and their kind
   (small ints or strings; every kind must be a key of the legend mapping);
 * ``broken_sites`` (optional): sequence of (grain index, world angle in
-  radians) where a sintered neck broke;
+  radians) where a sintered neck broke (2D frames only);
 * ``time_label`` (optional): panel title, e.g. "t = 200 T_n".
 
 Drawing uses Matplotlib's object API on an Agg canvas (no pyplot state), and
@@ -67,6 +71,7 @@ def plot_snapshots(
     if length_unit is None:
         length_unit = max(np.max(frame["radii"]) for frame in frames)
     x_window, y_window = _common_window(frames, length_unit)
+    depth_range = _common_depth(frames)
 
     # Panels follow the window's shape, within bounds so that a thin line of
     # grains still gives a figure of sensible size.
@@ -79,12 +84,14 @@ def plot_snapshots(
     FigureCanvasAgg(figure)
     axes = figure.subplots(1, len(frames), squeeze=False)[0]
     for panel, frame in zip(axes, frames):
-        _draw_frame(panel, frame, kinds_legend, length_unit)
+        _draw_frame(panel, frame, kinds_legend, length_unit, depth_range)
         panel.set_xlim(x_window)
         panel.set_ylim(y_window)
         panel.set_aspect("equal", adjustable="box")
         panel.set_xlabel("x / R")
     axes[0].set_ylabel("y / R")
+    if depth_range is not None:
+        figure.suptitle("seen from +z, darker = nearer", fontsize="small")
     for panel in axes[1:]:
         panel.tick_params(labelleft=False)
 
@@ -127,18 +134,33 @@ def _common_window(frames, length_unit):
     return (low[0], high[0]), (low[1], high[1])
 
 
-def _draw_frame(panel, frame, kinds_legend, length_unit):
+def _common_depth(frames):
+    """(lowest, highest) z over the frames of a 3D scene; None for 2D frames."""
+    if np.asarray(frames[0]["positions"]).shape[1] != 3:
+        return None
+    z = np.concatenate([np.asarray(frame["positions"], dtype=float)[:, 2] for frame in frames])
+    return float(z.min()), float(z.max())
+
+
+def _draw_frame(panel, frame, kinds_legend, length_unit, depth_range=None):
     positions = np.asarray(frame["positions"], dtype=float) / length_unit
     radii = np.asarray(frame["radii"], dtype=float) / length_unit
+    pairs = np.asarray(frame["pairs"], dtype=np.int64).reshape(-1, 2)
+    faces = GRAIN_FACE_COLOUR
+    if depth_range is not None:
+        from grainsim.aggregates.plot import depth_projection
+
+        order, positions, faces, pairs = depth_projection(
+            positions, pairs, (depth_range[0] / length_unit, depth_range[1] / length_unit))
+        radii = radii[order]
     panel.add_collection(
         EllipseCollection(
             2.0 * radii, 2.0 * radii, np.zeros_like(radii),
             units="xy", offsets=positions, offset_transform=panel.transData,
-            facecolors=GRAIN_FACE_COLOUR, edgecolors=GRAIN_EDGE_COLOUR, linewidths=0.3,
+            facecolors=faces, edgecolors=GRAIN_EDGE_COLOUR, linewidths=0.3,
         )
     )
 
-    pairs = np.asarray(frame["pairs"], dtype=np.int64).reshape(-1, 2)
     if len(pairs):
         kinds, kind_of_pair = np.unique(np.asarray(frame["pair_kinds"]), return_inverse=True)
         kind_colours = to_rgba_array([kinds_legend[kind][1] for kind in kinds])
@@ -147,6 +169,8 @@ def _draw_frame(panel, frame, kinds_legend, length_unit):
         )
 
     broken_sites = np.asarray(frame.get("broken_sites", ()), dtype=float).reshape(-1, 2)
+    if len(broken_sites) and depth_range is not None:
+        raise ValueError("broken neck sites (an angle in the plane) belong to 2D frames; a 3D frame has none")
     if len(broken_sites):
         grains = broken_sites[:, 0].astype(np.int64)
         angles = broken_sites[:, 1]

@@ -89,6 +89,17 @@ vibration energy this removes is recorded per level in the provenance
 equal lengths (over-constrained) keeps the projection's residual, also
 recorded (``rest_residual_R``).
 
+In 3D
+-----
+With ``dimensions: 3`` (or a 3D scene) the same procedure runs with spheres:
+the first clusters are 3D BCCA (:func:`grainsim.aggregates.bcca` with
+``dimensions=3``), each merge turns both clusters by uniformly random
+rotations and draws the offset across the line of motion as a 2-vector
+(:func:`grainsim.generators.merge._geometry3`), the collision runs in the
+3D kernel with the 3D JKR law (rolling, sliding and twisting), and the
+settle criterion, the completion rule and the rest projection are the 2D
+ones in three coordinates. The time step is chosen from the 3D law's periods.
+
 Cost and caching
 ----------------
 The last levels dominate: a merge lasts some crossing times (cluster size /
@@ -116,7 +127,7 @@ from grainsim.aggregates.rest import REST_TOLERANCE, aggregate_at_rest, relax_to
 from grainsim.generators import config_dimensions, dimensions_parameter, generator_dimensions
 from grainsim.generators.merge import CHECK_INTERVAL_TN, FALLBACKS, QUIET_CHECKS, RULES, MergeSetup, merge
 from grainsim.jit import cache_root as jit_cache_root
-from grainsim.validators import FieldError, one_of, optional, positive, seed, stable_dt_factor
+from grainsim.validators import one_of, optional, positive, seed, stable_dt_factor
 
 ALGORITHM = 2
 """Version of this procedure; part of the cache key. Bump it when a change alters the aggregates made.
@@ -140,19 +151,6 @@ def _at_least_two(instance, attribute, value):
 def _count(instance, attribute, value):
     if not isinstance(value, int) or isinstance(value, bool) or value < 0:
         raise ValueError(f"{attribute.name} must be a whole number >= 0, got {value!r}")
-
-
-NO_3D = (
-    "collision-compacted aggregates are made in 2D only: their growth collisions (grainsim.generators.merge: "
-    "the clusters' turns, impact parameters and placement) have no 3D version yet (3D aggregates: bcca, bpca)"
-)
-"""Why the generator refuses 3 dimensions."""
-
-
-def _two_dimensions(instance, attribute, value):
-    dimensions_parameter(instance, attribute, value)
-    if value == 3:
-        raise ValueError(f"{attribute.name} 3: {NO_3D}")
 
 
 @attrs.frozen
@@ -181,13 +179,12 @@ class CompactedParams:
     """When every try at Vg came apart: "slower" (the first draw at the highest slower velocity
     that keeps the clusters together, else at first touch) or "largest" (the largest product of
     the tries goes on, grains lost)."""
-    dimensions: int | None = attrs.field(default=None, validator=_two_dimensions)
-    """2, or None for the scene's: the growth collisions are 2D only (NO_3D), so 3 is refused."""
+    dimensions: int | None = attrs.field(default=None, validator=dimensions_parameter)
+    """2 (discs, growth collisions in the 2D kernel) or 3 (spheres, in the 3D kernel); default: the scene's."""
 
     def check_config(self, config) -> None:
-        """At load time: a 2D scene (its dimensions asked for, or the scene's)."""
-        if config_dimensions(self, config) == 3:
-            raise FieldError("generator", f"a 3D scene: {NO_3D}")
+        """At load time: the dimensions asked for are the scene's."""
+        config_dimensions(self, config)
 
 
 # --------------------------------------------------------------------------- the generator
@@ -207,7 +204,7 @@ class _NoProgress:
         pass
 
 
-def _first_clusters(n_grains: int, size: int, setup: MergeSetup) -> list[Aggregate]:
+def _first_clusters(n_grains: int, size: int, setup: MergeSetup, dimensions: int) -> list[Aggregate]:
     """n_grains / size BCCA clusters of ``size`` grains (first-touch merges, contacts at the JKR
     rest distance), each put at rest by relax_to_rest so that no non-contact pair is closer than 2R."""
     from grainsim.aggregates import bcca
@@ -215,7 +212,7 @@ def _first_clusters(n_grains: int, size: int, setup: MergeSetup) -> list[Aggrega
     clusters = []
     for index in range(n_grains // size):
         seed = int(np.random.default_rng([setup.seed, 0, index]).integers(0, 2**63 - 1))
-        cluster = bcca(size, setup.radius, setup.rest_distance, seed)
+        cluster = bcca(size, setup.radius, setup.rest_distance, seed, dimensions=dimensions)
         positions, _ = relax_to_rest(cluster.positions, cluster.contacts, setup.rest_distance, 2.0 * setup.radius)
         clusters.append(Aggregate(positions=positions, radii=cluster.radii, angles=cluster.angles,
                                   contacts=cluster.contacts))
@@ -235,6 +232,7 @@ def compacted(
     retries: int = 8,
     fallback: str = "slower",
     progress=None,
+    dimensions: int = 2,
 ) -> Aggregate:
     """A collision-compacted aggregate (module docstring), not cached.
 
@@ -253,6 +251,7 @@ def compacted(
         progress: optional object with ``level(level, merges, grains)``,
             ``attempt(number, velocity)``, ``check(t_tn, contacts_per_grain, streak)``
             and ``merged(facts)`` (see :class:`CompactionProgress`).
+        dimensions: 2 (discs in the plane) or 3 (spheres; module docstring, "In 3D").
 
     Returns:
         The aggregate, centre of mass at the origin, every contact at the
@@ -269,13 +268,15 @@ def compacted(
     params = CompactedParams(
         grains=n_grains, growth_velocity=growth_velocity, xi_c=xi_c, seed=seed, dt_factor=dt_factor,
         max_time=max_time, dem_from=dem_from, retries=retries, fallback=fallback,
+        dimensions=None if dimensions == 2 else dimensions,
     )
     if not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be a whole number >= 0, got {seed!r}")
     progress = progress or _NoProgress()
     wall0, cpu0 = time.perf_counter(), time.process_time()
     jkr = JKRParams(xi_c=params.xi_c)
-    models = [(MODEL, jkr)]
+    # The 3D record's periods (its twisting spring among them) choose the 3D time step.
+    models = [(MODEL.in_dimensions(dimensions), jkr)]
     mass = material.grain_mass(radius)
     # Growth collisions are between spheres whatever a run's grains.inertia: the aggregate
     # (and its cache file) depends on the generator's parameters only.
@@ -297,7 +298,7 @@ def compacted(
     )
     levels = []
     first = min(n_grains, params.dem_from)
-    clusters = _first_clusters(n_grains, first, setup)
+    clusters = _first_clusters(n_grains, first, setup, dimensions)
     level = first.bit_length() - 1
     while len(clusters) > 1:
         level += 1
@@ -443,8 +444,8 @@ def aggregate_cache() -> Path:
 
 def recorded_parameters(params: CompactedParams) -> dict:
     """The parameters that decide the aggregate, as the provenance and the cache key record them:
-    all but ``dimensions`` (always 2 here; left out so that keys made before it existed still hold)."""
-    return attrs.asdict(params, filter=lambda attribute, _: attribute.name != "dimensions")
+    ``dimensions`` only when it is 3 (a 2D aggregate's keys, made before the key existed, still hold)."""
+    return attrs.asdict(params, filter=lambda attribute, value: attribute.name != "dimensions" or value == 3)
 
 
 def cache_key(params: CompactedParams, radius: float, material) -> str:
@@ -468,7 +469,8 @@ def cache_key(params: CompactedParams, radius: float, material) -> str:
 def cache_path(params: CompactedParams, radius: float, material) -> Path:
     """The cache file of these parameters (it may not exist yet)."""
     vg = f"{params.growth_velocity:g}".replace(".", "p")
-    return aggregate_cache() / f"compacted-N{params.grains}-vg{vg}-{cache_key(params, radius, material)}.npz"
+    kind = "compacted3d" if params.dimensions == 3 else "compacted"
+    return aggregate_cache() / f"{kind}-N{params.grains}-vg{vg}-{cache_key(params, radius, material)}.npz"
 
 
 def compacted_cached(params: CompactedParams, radius: float, material, progress=None, cache: bool = True):
@@ -487,7 +489,7 @@ def compacted_cached(params: CompactedParams, radius: float, material, progress=
     agg = compacted(
         params.grains, params.growth_velocity, radius, material, params.seed,
         xi_c=params.xi_c, dt_factor=params.dt_factor, max_time=params.max_time, dem_from=params.dem_from,
-        retries=params.retries, fallback=params.fallback, progress=progress,
+        retries=params.retries, fallback=params.fallback, progress=progress, dimensions=params.dimensions or 2,
     )
     if path is not None:
         save_aggregate(agg, path)
@@ -497,11 +499,10 @@ def compacted_cached(params: CompactedParams, radius: float, material, progress=
 def make_compacted(params: CompactedParams, context) -> Aggregate:
     """The generator plugin's ``make``: cached; contacts moved to ``context.contact_distance``
     when the scene's initial contacts rest elsewhere than JKR's (e.g. sintered necks at 2R)."""
-    if generator_dimensions(params, context) == 3:
-        raise ValueError(f"a 3D scene: {NO_3D}")
+    dimensions = generator_dimensions(params, context)
     seed = context.seed if params.seed is None else params.seed
     # The aggregate does not depend on how its dimensions were asked for (the cache key neither).
-    params = attrs.evolve(params, seed=seed, dimensions=None)
+    params = attrs.evolve(params, seed=seed, dimensions=None if dimensions == 2 else 3)
     agg, _, _ = compacted_cached(params, context.radius, context.material)
     from grainsim_jkr.model import MODEL, JKRParams
 

@@ -38,10 +38,17 @@ Every draw (the first, each retry) has its own random stream,
 ``numpy.random.default_rng([seed, level, merge, draw])``: an aggregate is
 the same for the same seed, and two growth velocities share the draws of
 every first try.
+
+In 3D (clusters with (N, 3) positions) the same rule runs with the 3D
+kernel: a draw turns both clusters by uniformly random rotations and draws
+the offset across the line of motion (-x) as the 3D shots draw theirs
+(:func:`_geometry3`); the collision, the settle watch and the rest
+projection are the 2D ones in three coordinates.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any, Callable
 
 import attrs
@@ -152,7 +159,10 @@ def _geometry(a: Aggregate, b: Aggregate, reach: float, rng: np.random.Generator
     """a and b turned by random angles, and an impact parameter drawn uniformly over the
     y offsets (centres of mass) at which b moving along -x can touch a: as BCCA draws them.
     Returns (a, b, impact parameter, grazing): grazing = |2u - 1|, u the impact parameter's
-    place in its range (0: through the middle of the range, 1: at its edge)."""
+    place in its range (0: through the middle of the range, 1: at its edge). 3D clusters:
+    :func:`_geometry3`."""
+    if a.dimensions == 3:
+        return _geometry3(a, b, reach, rng)
     a = a.rotated(rng.uniform(0.0, 2.0 * np.pi))
     b = b.rotated(rng.uniform(0.0, 2.0 * np.pi))
     ya = a.positions[:, 1] - a.positions[:, 1].mean()
@@ -162,12 +172,68 @@ def _geometry(a: Aggregate, b: Aggregate, reach: float, rng: np.random.Generator
     return a, b, float(low + u * (high - low)), abs(2.0 * u - 1.0)
 
 
+MAX_OFFSET_DRAWS = 100_000
+"""Offsets drawn for one 3D draw before the clusters count as never touching (a hit takes a few)."""
+
+
+def _geometry3(a: Aggregate, b: Aggregate, reach: float, rng: np.random.Generator):
+    """:func:`_geometry` in 3D: a and b turned by uniformly random rotations (3 draws each, Shoemake),
+    then the offset of b across the line of motion (-x), a (y, z) 2-vector, drawn (2 draws each)
+    uniformly over the rectangle where the clusters' projections, each grain widened by reach / 2,
+    can overlap, again until b moving along -x comes within ``reach`` of a: uniform over the
+    offsets that give a touch, as the 3D shots draw theirs (:mod:`grainsim.aggregates.shots3d`; a
+    cluster's projection has holes). Both are then turned together about x so that the offset
+    lies along +y, where :func:`grainsim.scenes.place_pair` puts the impact parameter: the same
+    collision seen turned. Grazing: the larger |2u - 1| of the offset's two places u in the
+    rectangle (0 at its centre, 1 at an edge)."""
+    from grainsim.aggregates.shots3d import HIT_MARGIN
+    from grainsim.aggregates.touch import first_touch
+    from grainsim.scenes import random_turn
+
+    a = a.rotated(random_turn(rng, 3))
+    b = b.rotated(random_turn(rng, 3))
+    pa = a.positions - a.positions.mean(axis=0)
+    pb = b.positions - b.positions.mean(axis=0)
+    low = pa[:, 1:].min(axis=0) - pb[:, 1:].max(axis=0) - reach
+    high = pa[:, 1:].max(axis=0) - pb[:, 1:].min(axis=0) + reach
+    along = np.array([-1.0, 0.0, 0.0])
+    for _ in range(MAX_OFFSET_DRAWS):
+        u = rng.uniform(size=2)
+        offset = low + u * (high - low)
+        if np.isfinite(first_touch(pa, pb + np.array([0.0, *offset]), along, reach * (1.0 - HIT_MARGIN))[0]):
+            break
+    else:
+        raise RuntimeError(f"no offset of {MAX_OFFSET_DRAWS} drawn lets the clusters touch: one fell apart")
+    half = -0.5 * math.atan2(offset[1], offset[0])
+    turn = np.array([math.cos(half), math.sin(half), 0.0, 0.0])
+    return a.rotated(turn), b.rotated(turn), float(math.hypot(*offset)), float(np.abs(2.0 * u - 1.0).max())
+
+
+def _cross_pairs(fixed: np.ndarray, moving: np.ndarray, threshold: float) -> np.ndarray:
+    """(K, 2) pairs (i fixed, j moving) with centre distance <= threshold, in 2D or 3D."""
+    from grainsim.aggregates.touch import pairs_within
+
+    if fixed.shape[1] == 2:
+        return pairs_within(fixed, moving, threshold)
+    from scipy.spatial import cKDTree
+
+    found = cKDTree(fixed).sparse_distance_matrix(cKDTree(moving), threshold, output_type="ndarray")
+    return np.column_stack([found["i"], found["j"]]).astype(np.int64).reshape(-1, 2)
+
+
+def _unit_orientations(angles: np.ndarray) -> np.ndarray:
+    """2D angles into [0, 2 pi); 3D quaternions renormalised (the kernel keeps them unit to rounding)."""
+    if angles.ndim == 2:
+        return angles / np.linalg.norm(angles, axis=1, keepdims=True)
+    return np.mod(angles, 2.0 * np.pi)
+
+
 def _rest_product(positions, radii, angles, pairs, setup: MergeSetup):
     """The cluster at rest: every contact at the rest distance, no other pair within 2R
     (:func:`relax_to_rest`), centre at the origin; returns (aggregate, projection residual, largest shift)."""
     relaxed, residual = relax_to_rest(positions, pairs, setup.rest_distance, 2.0 * setup.radius)
     shift = float(np.linalg.norm(relaxed - positions, axis=1).max()) if len(positions) else 0.0
-    product = Aggregate(positions=relaxed - relaxed.mean(axis=0), radii=radii, angles=np.mod(angles, 2.0 * np.pi),
+    product = Aggregate(positions=relaxed - relaxed.mean(axis=0), radii=radii, angles=_unit_orientations(angles),
                         contacts=pairs)
     return product, residual, shift
 
@@ -215,9 +281,10 @@ def collide(a: Aggregate, b: Aggregate, setup: MergeSetup, velocity: float, rng:
     # Kinetic energy left in the product, relative to its own centre-of-mass motion.
     vel = s.vel[keep] - s.vel[keep].mean(axis=0)
     residual_kinetic = 0.5 * float(np.sum(s.mass[keep, None] * vel**2)) + 0.5 * float(
-        np.sum(s.inertia[keep] * s.omega[keep] ** 2)
+        np.sum(s.inertia[keep] * s.spin_squares()[keep])
     )
-    product, rest_residual, shift = _rest_product(s.pos[keep], s.radius[keep], s.phi[keep], pairs, setup)
+    orientations = s.rot if sim.dimensions == 3 else s.phi
+    product, rest_residual, shift = _rest_product(s.pos[keep], s.radius[keep], orientations[keep], pairs, setup)
     facts = {
         "settled": watch.settled,
         "grazing": grazing,
@@ -236,13 +303,12 @@ def collide(a: Aggregate, b: Aggregate, setup: MergeSetup, velocity: float, rng:
 def first_touch_merge(a: Aggregate, b: Aggregate, setup: MergeSetup, rng: np.random.Generator):
     """a and b joined where b, moving along -x, first comes within the rest distance of a
     (random orientations and impact parameter as in :func:`collide`); returns (product, facts)."""
-    from grainsim.aggregates.touch import pairs_within
     from grainsim.scenes import place_pair
 
     a, b, impact, grazing = _geometry(a, b, setup.rest_distance, rng)
     placed = place_pair(a, b, 0.0, impact, 0.0, touch_distance=setup.rest_distance)
     na = a.n_grains
-    cross = pairs_within(placed.pos[:na], placed.pos[na:], setup.rest_distance * (1.0 + 1e-9)) + [0, na]
+    cross = _cross_pairs(placed.pos[:na], placed.pos[na:], setup.rest_distance * (1.0 + 1e-9)) + [0, na]
     pairs = np.vstack([placed.pairs, cross])
     pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
     product, rest_residual, shift = _rest_product(placed.pos, placed.radii, placed.phi, pairs, setup)

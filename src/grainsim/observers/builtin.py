@@ -22,6 +22,8 @@ def grainsim_observers():
                      dimensions=(2, 3)),
         ObserverSpec("necks", NoParams, NeckObserver, "broken sintered necks by mode; E_k/E_sint"),
         ObserverSpec("contacts", NoParams, ContactCountObserver, "contacts per grain; E_k/E_roll", dimensions=(2, 3)),
-        ObserverSpec("snapshots", SnapshotParams, SnapshotObserver, "PNG panels of the state over time"),
-        ObserverSpec("trajectory", TrajectoryParams, TrajectoryObserver, "extended XYZ trajectory for OVITO"),
+        ObserverSpec("snapshots", SnapshotParams, SnapshotObserver, "PNG panels of the state over time",
+                     dimensions=(2, 3)),
+        ObserverSpec("trajectory", TrajectoryParams, TrajectoryObserver, "extended XYZ trajectory for OVITO",
+                     dimensions=(2, 3)),
     ]

@@ -1,4 +1,10 @@
-"""Snapshot PNGs (a row of panels over time, like the source's Fig. 7) and OVITO trajectories."""
+"""Snapshot PNGs (a row of panels over time, like the source's Fig. 7) and OVITO trajectories.
+
+Both work in 2D and 3D scenes: a 3D snapshot panel is the projection onto the
+x-y plane seen from +z, shaded by depth (:mod:`grainsim.analysis.snapshots`);
+a 3D trajectory frame carries z, the orientation quaternions and the angular
+velocities in columns OVITO maps to its own properties (docs/outputs.md).
+"""
 
 from __future__ import annotations
 
@@ -14,9 +20,10 @@ from grainsim.validators import FieldError, file_name, ordered_times, positive
 
 
 def broken_sites(sim) -> list:
-    """(grain, world angle) of every broken-neck site, if the rough model keeps them."""
+    """(grain, world angle) of every broken-neck site, if the rough model keeps them (2D: a
+    site is an angle in the plane; a 3D panel marks none)."""
     names = [m.name for m in sim.models]
-    if "rough" not in names:
+    if "rough" not in names or sim.dimensions == 3:
         return []
     sites, nsites = sim.extras[names.index("rough")]
     phi = sim.state.phi
@@ -80,7 +87,7 @@ class SnapshotObserver(Observer):
     def restore(self, state, sim, context) -> None:
         frames = checked(state, frames=list)["frames"]
         for frame in frames:
-            _check_frame(frame, sim.state.n_grains)
+            _check_frame(frame, sim.state.n_grains, sim.dimensions)
         self.frames = [dict(f, broken_sites=[tuple(site) for site in f["broken_sites"]]) for f in frames]
 
     def finish(self, sim, context) -> dict:
@@ -146,16 +153,14 @@ class TrajectoryObserver(Observer):
         unit = sim.scene.reference_radius
         labels = labels_of(sim)
         contacts = np.bincount(s.pairs().ravel(), minlength=s.n_grains)
+        columns, grain_line = (TRAJECTORY_COLUMNS_3D, _grain_line3) if sim.dimensions == 3 else \
+            (TRAJECTORY_COLUMNS_2D, _grain_line2)
         lines = [
             str(s.n_grains),
-            'Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1:phi:R:1:fragment:I:1:contacts:I:1 '
+            f'Properties={columns} '
             f'Time={sim.time / context.time_unit:.6g} time_unit="T_n" length_unit="R={unit:g} m" pbc="F F F"',
         ]
-        for i in range(s.n_grains):
-            lines.append(
-                f"I {s.pos[i, 0] / unit:.6f} {s.pos[i, 1] / unit:.6f} 0 {s.vel[i, 0]:.6g} {s.vel[i, 1]:.6g} 0 "
-                f"{s.radius[i] / unit:.6f} {math.remainder(s.phi[i], 2 * math.pi):.6f} {labels[i]} {contacts[i]}"
-            )
+        lines.extend(grain_line(s, i, unit, labels[i], contacts[i]) for i in range(s.n_grains))
         self.handle.write("\n".join(lines) + "\n")
         self.handle.flush()
 
@@ -168,12 +173,38 @@ class TrajectoryObserver(Observer):
         return {"trajectory_file": os.fspath(self.path)}
 
 
-def _check_frame(frame, n: int) -> None:
+TRAJECTORY_COLUMNS_2D = "species:S:1:pos:R:3:velo:R:3:radius:R:1:phi:R:1:fragment:I:1:contacts:I:1"
+"""The extended-XYZ ``Properties`` of a 2D frame (z and the velocity's z written as 0)."""
+TRAJECTORY_COLUMNS_3D = (
+    "species:S:1:pos:R:3:velo:R:3:radius:R:1:orientation:R:4:omega:R:3:fragment:I:1:contacts:I:1"
+)
+"""The extended-XYZ ``Properties`` of a 3D frame: OVITO maps ``orientation`` (4 columns) to its
+Orientation property, components X, Y, Z, W, and ``omega`` to Angular Velocity."""
+
+
+def _grain_line2(s, i, unit, label, contacts) -> str:
+    return (f"I {s.pos[i, 0] / unit:.6f} {s.pos[i, 1] / unit:.6f} 0 {s.vel[i, 0]:.6g} {s.vel[i, 1]:.6g} 0 "
+            f"{s.radius[i] / unit:.6f} {math.remainder(s.phi[i], 2 * math.pi):.6f} {label} {contacts}")
+
+
+def _grain_line3(s, i, unit, label, contacts) -> str:
+    # 14 significant digits keep positions and quaternions to 1e-13 relative (a 3D picture needs
+    # the orientation, and a reader re-computing contacts needs the centres); the quaternion
+    # (w, x, y, z) of the state goes out in OVITO's order x, y, z, w.
+    x, y, z = s.pos[i] / unit
+    w, qx, qy, qz = s.rot[i]
+    vx, vy, vz = s.vel[i]
+    ox, oy, oz = s.omega[i]
+    return (f"I {x:.14g} {y:.14g} {z:.14g} {vx:.8g} {vy:.8g} {vz:.8g} {s.radius[i] / unit:.14g} "
+            f"{qx:.14g} {qy:.14g} {qz:.14g} {w:.14g} {ox:.8g} {oy:.8g} {oz:.8g} {label} {contacts}")
+
+
+def _check_frame(frame, n: int, dimensions: int = 2) -> None:
     """A snapshot frame read back from a checkpoint: what plot_snapshots indexes is in range."""
     checked(frame, positions=np.ndarray, radii=np.ndarray, pairs=np.ndarray, pair_kinds=np.ndarray,
             broken_sites=list, time_label=str)
     pairs = frame["pairs"]
-    if frame["positions"].shape != (n, 2) or frame["radii"].shape != (n,) or frame["positions"].dtype.kind != "f":
+    if frame["positions"].shape != (n, dimensions) or frame["radii"].shape != (n,) or frame["positions"].dtype.kind != "f":
         raise ValueError(f"a frame must hold {n} grain positions and radii")
     if pairs.dtype.kind not in "iu" or pairs.ndim != 2 or pairs.shape[1] != 2 or (pairs.size and pairs.max() >= n) \
             or (pairs.size and pairs.min() < 0) or frame["pair_kinds"].shape != (len(pairs),):
