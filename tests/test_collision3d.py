@@ -95,7 +95,7 @@ def test_books_close_and_observers_report(collided):
 @pytest.mark.parametrize("dimensions, spec, key, message", [
     (3, "{generator: bcca, grains: 32, dimensions: 2}", "collision.aggregates.0.dimensions", "scene is 3D"),
     (2, "{generator: bpca, grains: 32, dimensions: 3}", "collision.aggregates.0.dimensions", "scene is 2D"),
-    (3, "{generator: compacted, grains: 32}", "collision.aggregates.0.generator", "made in 2D only"),
+    (3, "{generator: compacted, grains: 32, dimensions: 2}", "collision.aggregates.0.dimensions", "scene is 3D"),
 ])
 def test_aggregates_of_other_dimensions_are_refused_at_load_time(dimensions, spec, key, message):
     """An aggregate must have the scene's dimensions: refused when the config loads, naming the key

@@ -264,7 +264,7 @@ def test_3d_checkpoint_with_2d_pointers_is_refused(tmp_path):
     ({"contacts": {"models": {"rough": {}}}}, "contacts.models.rough", "has no 3D law"),
     ({"sinter": {"beta": 0.5}}, "sinter", "2D only"),
     ({"contacts": {"models": {"jkr": {"snap_in": "dissipated"}}}}, "snap_in", "only its default"),
-    ({"observers": ["snapshots"]}, "observers.snapshots", "2D only"),
+    ({"observers": ["necks"]}, "observers.necks", "2D only"),
     ({"grains": {"inertia": "disk"}}, "grains.inertia", "2D grain"),
     ({"pair": {"dimensions": 4}}, "pair.dimensions", "one of 2, 3"),
 ])

@@ -273,21 +273,20 @@ def test_generators_follow_the_scene_dimensions(name):
             params(grains=64, dimensions=bad)
 
 
-def test_compacted_refuses_three_dimensions():
-    """Its growth collisions (generators.merge) are 2D only: refused, as a parameter and in a
-    3D scene, before anything runs; its cache key does not see the new parameter."""
-    from grainsim.generators.compacted import CompactedParams, cache_key, make_compacted
+def test_compacted_takes_three_dimensions_and_keeps_its_2d_cache_keys():
+    """dimensions 3 is a parameter like another (its own cache key and file name); a 2D aggregate's
+    key is the one it had before the parameter existed, whether dimensions is 2 or left out."""
+    from grainsim.generators.compacted import CompactedParams, cache_key, cache_path
     from grainsim.material import MATERIALS
 
-    with pytest.raises(ValueError, match="dimensions 3: collision-compacted aggregates are made in 2D only"):
-        CompactedParams(grains=16, dimensions=3)
-    with pytest.raises(ValueError, match="a 3D scene: collision-compacted aggregates are made in 2D only"):
-        make_compacted(CompactedParams(grains=16), context(3))
     params = CompactedParams(grains=64, growth_velocity=3.0, seed=1)
     # The key of this aggregate before the dimensions parameter existed.
     assert cache_key(params, R, MATERIALS["ice"]) == "469cc76c240271196f30"
     assert cache_key(CompactedParams(grains=64, growth_velocity=3.0, seed=1, dimensions=2), R, MATERIALS["ice"]) == (
         "469cc76c240271196f30")
+    in_3d = CompactedParams(grains=64, growth_velocity=3.0, seed=1, dimensions=3)
+    assert cache_key(in_3d, R, MATERIALS["ice"]) != "469cc76c240271196f30"
+    assert cache_path(in_3d, R, MATERIALS["ice"]).name.startswith("compacted3d-N64-vg3-")
 
 
 def test_file_generator_refuses_another_dimension(tmp_path):

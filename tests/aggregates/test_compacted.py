@@ -1,6 +1,9 @@
 """Collision-compacted aggregates, the rest projection, the cache, and aggregates at rest in the kernel."""
 
+import hashlib
+
 import attrs
+import llvmlite.binding
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
@@ -28,6 +31,7 @@ from grainsim.scenes import SCENES, place_pair
 from grainsim.simulation import Scene, Simulation
 from grainsim.state import SPHERE
 from grainsim.timestep import choose_time_step
+from test_2d_unchanged import RUNS_CPU
 from grainsim_jkr.model import MODEL as JKR
 from grainsim_jkr.model import JKRParams
 
@@ -102,6 +106,19 @@ def test_contacts_per_grain_exceed_bcca_and_rise_with_growth_velocity(slow_64, f
     assert z_fast > z_slow + 0.25
 
 
+AT_20_DIGEST = "b61a83e65ad0813ffd6f4c3a08f632ad"
+"""aggregate_digest of compacted(8, 20 m/s, seed 4), made on the commit before the 3D growth
+collisions (6f4f413) on a RUNS_CPU machine: the 2D aggregates stay bit for bit what they were."""
+
+
+def aggregate_digest(agg) -> str:
+    """SHA-256 (first 32 hex digits) of an aggregate's positions, orientations and contacts."""
+    h = hashlib.sha256()
+    for array in (agg.positions, agg.angles, agg.contacts):
+        h.update(np.ascontiguousarray(array).tobytes())
+    return h.hexdigest()[:32]
+
+
 def test_same_seed_same_aggregate():
     # At 20 m/s the completion rule retries and slows down (checked below), so
     # every path of the rule is covered by the seeded streams.
@@ -111,6 +128,8 @@ def test_same_seed_same_aggregate():
     assert np.array_equal(a.positions, b.positions)
     assert np.array_equal(a.contacts, b.contacts)
     assert a.provenance["rules"] == b.provenance["rules"]
+    if llvmlite.binding.get_host_cpu_name() == RUNS_CPU:
+        assert aggregate_digest(a) == AT_20_DIGEST
 
 
 # --------------------------------------------------------------------------- the completion rule at 20 m/s
