@@ -213,7 +213,11 @@ def test_make_info_plot_in_3d(tmp_path, capsys, generator):
     assert code == 0 and png.read_bytes().startswith(b"\x89PNG")
 
 
-def test_make_compacted_in_3d_is_refused(tmp_path, capsys):
-    code, _, err = run(capsys, "aggregate", "make", "compacted", "--growth-velocity", "1", "--grains", "4",
-                       "--dimensions", "3", "--out", str(tmp_path / "c.npz"))
-    assert code == 2 and "made in 2D only" in err and not (tmp_path / "c.npz").exists()
+def test_make_compacted_in_3d(tmp_path, capsys):
+    """One 2 + 2 growth collision of spheres in the 3D kernel, through the command."""
+    out = tmp_path / "c.npz"
+    code, _, _ = run(capsys, "aggregate", "make", "compacted", "--growth-velocity", "1", "--grains", "4",
+                     "--dimensions", "3", "--no-cache", "--quiet", "--out", str(out))
+    assert code == 0
+    agg = load_aggregate(out)
+    assert agg.dimensions == 3 and agg.n_grains == 4 and agg.provenance["parameters"]["dimensions"] == 3

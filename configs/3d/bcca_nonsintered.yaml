@@ -3,9 +3,9 @@
 # Two 1024-grain 3D BCCA aggregates (spheres, made in space, each turned by a
 # uniformly random rotation) with JKR contacts at the JKR rest distance
 # 2R - delta_0, head-on at Vc = 10 m/s; beta = beta_0 = 0.123 (no sinter block).
-# Left out: the snapshots observer (its pictures are 2D only so far: refused in
-# 3D, docs/physics.md "3D scenes"); the run then ends at max_time (20 000 T_n)
-# or by the stop rule, as the 2D config does. The 3D JKR law adds a twisting
+# Left out: the 2D config's snapshots observer (in 3D its panels are depth-shaded
+# projections, docs/outputs.md; add observers.snapshots for them); the run ends
+# at max_time (20 000 T_n) or by the stop rule, as the 2D config does. The 3D JKR law adds a twisting
 # spring (channel twisting_friction), which the 2D model does not have.
 seed: 1
 scene: collision

@@ -2,7 +2,7 @@
 
     grainsim aggregate make bcca --grains N --seed S --out FILE [--model jkr] [--dimensions 2|3]
     grainsim aggregate make bpca --grains N --seed S --out FILE [--model jkr] [--dimensions 2|3]
-    grainsim aggregate make compacted --growth-velocity V [--xi-c X] [--grains N] [--seed S] --out FILE (2D only)
+    grainsim aggregate make compacted --growth-velocity V [--xi-c X] [--grains N] [--seed S] --out FILE [--dimensions 2|3]
     grainsim aggregate info FILE [--json]
     grainsim aggregate plot FILE --out PNG [--title TEXT]
     grainsim aggregate set [--out DIR] [--quick]
@@ -108,7 +108,7 @@ def _common_make_arguments(g) -> None:
     g.add_argument("--radius", type=float, default=DEFAULT_RADIUS, help="grain radius R (m, default 1e-7)")
     g.add_argument("--material", default="ice", help="material name (default ice)")
     g.add_argument("--dimensions", type=int, choices=(2, 3), default=2,
-                   help="2: discs in the plane (default); 3: spheres (bcca and bpca; compacted is 2D only)")
+                   help="2: discs in the plane (default); 3: spheres")
 
 
 # --------------------------------------------------------------------------- helpers

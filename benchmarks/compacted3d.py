@@ -1,0 +1,64 @@
+"""Collision-compacted aggregates in 2D and 3D: structure beside the BCCA of the same hierarchy.
+
+    python benchmarks/compacted3d.py [--grains 64] [--velocities 1 5] [--seeds 3]
+
+For each growth velocity Vg and dimensions 2 and 3, the mean over seeds 1 .. --seeds of the
+aggregate's statistics (:func:`grainsim.aggregates.info`: contacts per grain, Rg / R, the
+growth fractal dimension) and of its CPU seconds, made without the cache; beside them the
+same for BCCA (first-touch merges, Vg -> 0) of the same size. A first, untimed, 4-grain
+aggregate in each dimension compiles (or loads) the kernels. Prints JSON with the machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+from common import machine
+
+from grainsim.aggregates import bcca, info
+from grainsim.generators.compacted import compacted
+from grainsim.material import Material
+
+RADIUS = 0.1e-6
+KEYS = ("mean_contacts_per_grain", "gyration_radius_R", "growth_fractal_dimension")
+
+
+def means(aggregates, seconds) -> dict:
+    rows = [info(agg) for agg in aggregates]
+    out = {key: statistics.fmean(row[key] for row in rows) for key in KEYS}
+    out["cpu_seconds"] = statistics.fmean(seconds)
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--grains", type=int, default=64)
+    parser.add_argument("--velocities", type=float, nargs="+", default=[1.0, 5.0])
+    parser.add_argument("--seeds", type=int, default=3)
+    args = parser.parse_args()
+    material = Material()
+    seeds = range(1, args.seeds + 1)
+    results = []
+    for dimensions in (2, 3):
+        compacted(4, 1.0, RADIUS, material, seed=0, dimensions=dimensions)
+        rest = 2 * RADIUS - 1.02e-9
+        results.append({"dimensions": dimensions, "generator": "bcca",
+                        **means([bcca(args.grains, RADIUS, rest, s, dimensions=dimensions) for s in seeds], [0.0])})
+        for velocity in args.velocities:
+            made, seconds = [], []
+            for seed in seeds:
+                t0 = time.process_time()
+                made.append(compacted(args.grains, velocity, RADIUS, material, seed=seed, dimensions=dimensions))
+                seconds.append(time.process_time() - t0)
+            rules = {rule: sum(agg.provenance["rules"][rule] for agg in made) for rule in made[0].provenance["rules"]}
+            results.append({"dimensions": dimensions, "generator": "compacted", "growth_velocity": velocity,
+                            **means(made, seconds), "rules": rules})
+    print(json.dumps({"machine": machine(), "grains": args.grains, "seeds": args.seeds, "results": results},
+                     indent=1))
+
+
+if __name__ == "__main__":
+    main()
