@@ -1,10 +1,12 @@
 """Collision-compacted aggregates in 2D and 3D: structure beside the BCCA of the same hierarchy.
 
-    python benchmarks/compacted3d.py [--grains 64] [--velocities 1 5] [--seeds 3]
+    python benchmarks/compacted3d.py [--grains 256] [--velocities 1 5] [--seeds 3]
 
 For each growth velocity Vg and dimensions 2 and 3, the mean over seeds 1 .. --seeds of the
-aggregate's statistics (:func:`grainsim.aggregates.info`: contacts per grain, Rg / R, the
-growth fractal dimension) and of its CPU seconds, made without the cache; beside them the
+aggregate's contacts per grain, Rg / R and fractal dimension from its own hierarchy
+(:func:`grainsim.aggregates.hierarchical_fractal_dimension` over the clusters of 8 grains and
+more: a compacted aggregate keeps BCCA's grain order) and of its CPU seconds, made without
+the cache; beside them the
 same for BCCA (first-touch merges, Vg -> 0) of the same size. A first, untimed, 4-grain
 aggregate in each dimension compiles (or loads) the kernels. Prints JSON with the machine.
 """
@@ -18,16 +20,18 @@ import time
 
 from common import machine
 
-from grainsim.aggregates import bcca, info
+from grainsim.aggregates import bcca, hierarchical_fractal_dimension, info
 from grainsim.generators.compacted import compacted
 from grainsim.material import Material
 
 RADIUS = 0.1e-6
-KEYS = ("mean_contacts_per_grain", "gyration_radius_R", "growth_fractal_dimension")
+KEYS = ("mean_contacts_per_grain", "gyration_radius_R", "fractal_dimension")
+SMALLEST_CLUSTER = 8
 
 
 def means(aggregates, seconds) -> dict:
-    rows = [info(agg) for agg in aggregates]
+    rows = [{**info(agg), "fractal_dimension": hierarchical_fractal_dimension(agg, SMALLEST_CLUSTER)}
+            for agg in aggregates]
     out = {key: statistics.fmean(row[key] for row in rows) for key in KEYS}
     out["cpu_seconds"] = statistics.fmean(seconds)
     return out
@@ -35,7 +39,7 @@ def means(aggregates, seconds) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--grains", type=int, default=64)
+    parser.add_argument("--grains", type=int, default=256)
     parser.add_argument("--velocities", type=float, nargs="+", default=[1.0, 5.0])
     parser.add_argument("--seeds", type=int, default=3)
     args = parser.parse_args()

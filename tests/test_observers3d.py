@@ -103,3 +103,13 @@ def test_3d_frames_have_no_broken_sites(tmp_path):
     frame = dict(three_d_frame([0.0, 1.0, 2.0]), broken_sites=[(0, 0.5)])
     with pytest.raises(ValueError, match="broken neck sites"):
         plot_snapshots([frame], tmp_path / "x.png")
+
+
+def test_a_resumed_3d_run_writes_the_same_pictures_and_frames(tmp_path):
+    """The snapshot frames and the trajectory's written length go through a checkpoint of a 3D run."""
+    out = tmp_path / "out"
+    api.run(load_config(PAIR_3D), out, checkpoint_every=2.5)
+    png, frames = (out / "snapshots.png").read_bytes(), (out / "trajectory.extxyz").read_text()
+    api.resume(out)
+    assert (out / "snapshots.png").read_bytes() == png
+    assert (out / "trajectory.extxyz").read_text() == frames
