@@ -65,12 +65,13 @@ ZERO = (0.0, 0.0, 0.0)
 
 
 @jit
-def init(md, cs, k, ri, rj, dist, tag):
-    """A new 3D JKR contact: the 2D law's constants, k_tw; books the energy its formation releases."""
-    rstar = ri * rj / (ri + rj)
+def form(md, cs, k, ri, rj, dist, rstar_adh):
+    """Start contact k with adhesive reduced radius rstar_adh (the 2D law's constants from it,
+    k_tw from its a0; the pointer geometry keeps the true R*); books the energy its formation
+    releases. The 3D counterpart of ``grainsim_jkr.law.form``, which the rough contact calls too."""
     p = md[0]
-    set_constants(cs, k, p, rstar)
-    cs[RSTAR, k] = rstar
+    set_constants(cs, k, p, rstar_adh)
+    cs[RSTAR, k] = ri * rj / (ri + rj)
     a0 = cs[A0, k]
     cs[KTW, k] = TWIST_FACTOR * p[P_G] * a0 * a0 * a0
     y = contact_root((ri + rj - dist) * cs[INV_D0, k], 0.0)
@@ -78,6 +79,12 @@ def init(md, cs, k, ri, rj, dist, tag):
     led = md[1]
     led[L_FORM] -= normal_energy(cs[FC, k], cs[DC, k], y)
     led[L_FORMED] += 1.0
+
+
+@jit
+def init(md, cs, k, ri, rj, dist, tag):
+    """A new 3D JKR contact: the 2D law's constants, k_tw; books the energy its formation releases."""
+    form(md, cs, k, ri, rj, dist, ri * rj / (ri + rj))
 
 
 @jit

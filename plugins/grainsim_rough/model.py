@@ -16,10 +16,10 @@ import attrs
 import numpy as np
 
 from grainsim.configtools import added_option
-from grainsim.contact import ContactModel, LedgerEntry
+from grainsim.contact import ContactModel, Law3D, LedgerEntry
 from grainsim.validators import fraction, non_negative, one_of, positive
 from grainsim_jkr import model as jkr
-from grainsim_rough import law
+from grainsim_rough import law, law3d
 
 
 MAX_SITES = 64
@@ -94,23 +94,43 @@ def _check_capacity(params: RoughParams, scene) -> None:
         )
 
 
+SITE_COLUMNS = {2: 2, 3: law3d.CAP_COLUMNS}
+"""Numbers per site by scene dimension: (angle, half-width) in 2D, (centre x, y, z, half-width) in 3D."""
+
+
 def pack(params: RoughParams, material, scene):
-    """JKR parameter vector + (f, max_sites), and the empty site arrays (N, max_sites, 2), (N,)."""
+    """JKR parameter vector + (f, max_sites), and the empty site arrays (N, max_sites, 2) in 2D,
+    (N, max_sites, 4) in 3D, and the counts (N,)."""
     _check_capacity(params, scene)
     base = jkr_params(params, scene.models[scene.touch][1])
     vec = law.params_vector(jkr.params_vector(base, material), params.f, params.max_sites)
     n = len(scene.radius)
-    return vec, (np.zeros((n, params.max_sites, 2)), np.zeros(n, dtype=np.int64))
+    columns = SITE_COLUMNS[getattr(scene, "dimensions", 2)]
+    return vec, (np.zeros((n, params.max_sites, columns)), np.zeros(n, dtype=np.int64))
+
+
+CENTRE_TOLERANCE = 1e-9
+"""How far from 1 a cap centre's length may be in a checkpoint: the centres are rotated unit
+pointers (a few ulp off), so anything farther is not a cap this model recorded."""
 
 
 def check_extras(params: RoughParams, extras) -> list[str]:
-    """Site arrays read back from a checkpoint: each grain's site count within its table, angles finite."""
+    """Site arrays read back from a checkpoint: each grain's site count within its table, the
+    values finite; in 3D the recorded caps' centres unit vectors and half-widths in [0, pi]."""
     sites, nsites = extras
     problems = []
     if nsites.size and (nsites.min() < 0 or nsites.max() > params.max_sites):
-        problems.append(f"site counts out of range 0..{params.max_sites}")
+        return [f"site counts out of range 0..{params.max_sites}"]
     if not np.all(np.isfinite(sites)):
-        problems.append("non-finite site angles")
+        problems.append("non-finite site angles" if sites.shape[-1] == SITE_COLUMNS[2] else "non-finite caps")
+    if sites.shape[-1] == law3d.CAP_COLUMNS:
+        recorded = sites[np.arange(sites.shape[1])[None, :] < nsites[:, None]]
+        length = np.linalg.norm(recorded[:, :3], axis=1)
+        if np.any(~(np.abs(length - 1.0) <= CENTRE_TOLERANCE)):
+            problems.append(f"cap centres that are not unit vectors (|c| - 1 up to {np.max(np.abs(length - 1.0)):.3g})")
+        halfwidth = recorded[:, law3d.C_HALFWIDTH]
+        if np.any(~((halfwidth >= 0.0) & (halfwidth <= math.pi))):
+            problems.append("cap half-widths outside [0, pi]")
     return problems
 
 
@@ -158,6 +178,18 @@ def rest_distance(params: RoughParams, material, ri: float, rj: float) -> float:
     return ri + rj - a0**2 / (3.0 * rstar)
 
 
+def twisting_periods(params: RoughParams, material, radius: float, mass: float, inertia: float) -> dict[str, float]:
+    """Period of the 3D twisting spring of a both-sides rough contact (k_tw from the rough a0)."""
+    k_tw = jkr.twisting_stiffness(material, rough_constants(params, material, radius)["a0"])
+    return {"rough twisting": 2.0 * math.pi / math.sqrt(k_tw * 2.0 / inertia)}
+
+
+def unsupported_3d(params: RoughParams) -> list[str]:
+    """The rough choices the 3D law does not have yet: those the 3D JKR law lacks, when set on
+    this model (an inherited one is refused on the JKR touch model)."""
+    return jkr.unsupported_3d(jkr_params(params))
+
+
 LEDGER = jkr.LEDGER + (
     LedgerEntry("rough_sites", kind="count", doc="broken-neck sites recorded (two per broken neck)"),
     LedgerEntry("rough_sites_dropped", kind="count", doc="sites not recorded because a grain's list was full"),
@@ -171,6 +203,20 @@ FUNCTIONS = {
     "claim": "grainsim_rough.law:claim",
     "on_break": "grainsim_rough.law:on_break",
 }
+
+THREE_D = Law3D(
+    functions={
+        "init": "grainsim_rough.law3d:init", "force": "grainsim_jkr.law3d:force", "energy": "grainsim_jkr.law3d:energy",
+        "claim": "grainsim_rough.law3d:claim", "on_break": "grainsim_rough.law3d:on_break",
+    },
+    slots=jkr.THREE_D.slots,
+    ledger=jkr.THREE_D.ledger,
+    ledger_after=len(jkr.LEDGER),
+    elastic_modes=jkr.THREE_D.elastic_modes,
+    periods=twisting_periods,
+    unsupported=unsupported_3d,
+)
+"""The 3D law: the 3D JKR contact with the rough adhesion, on scar caps (grainsim_rough.law3d)."""
 
 MODEL = ContactModel(
     name="rough",
@@ -191,5 +237,6 @@ MODEL = ContactModel(
     compiled_functions=compiled_functions,
     compiled_slots=compiled_slots,
     time_step_param=jkr.law.P_DT,
+    three_d=THREE_D,
     doc="JKR contact with adhesion through the asperity radius f R on broken-neck sites (SPEC section 4)",
 )

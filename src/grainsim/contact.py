@@ -142,7 +142,13 @@ class Law3D:
     slots: tuple[str, ...]
     """The per-contact state slots of the 3D law (in place of the 2D ones)."""
     ledger: tuple[LedgerEntry, ...] = ()
-    """Ledger entries the 3D law has beyond the 2D ones (after them)."""
+    """Ledger entries the 3D law has beyond the 2D ones (after them, or after the first
+    :attr:`ledger_after` of them)."""
+    ledger_after: int | None = None
+    """How many of the 2D ledger entries come before :attr:`ledger` in 3D (None: all of them).
+    A model whose 2D ledger extends another model's and whose 3D law calls that model's 3D
+    functions puts the 3D entries where those functions write them (the rough contact's
+    ``twisting_friction`` after the JKR entries, before its own site counts)."""
     elastic_modes: tuple[str, ...] = ()
     """Elastic modes beyond the 2D ones (after them)."""
     periods: Callable[..., dict[str, float]] | None = None
@@ -244,12 +250,13 @@ class ContactModel:
         if self.three_d is None:
             raise ValueError(f"contact model {self.name!r} has no 3D law (dimensions: {list(self.dimensions)})")
         law = self.three_d
+        at = len(self.ledger) if law.ledger_after is None else law.ledger_after
         periods = self.periods
         if law.periods is not None:
             def periods(params, material, radius, mass, inertia, _two=self.periods, _three=law.periods):
                 return {**_two(params, material, radius, mass, inertia), **_three(params, material, radius, mass, inertia)}
         return attrs.evolve(
-            self, functions=dict(law.functions), slots=law.slots, ledger=self.ledger + law.ledger,
+            self, functions=dict(law.functions), slots=law.slots, ledger=self.ledger[:at] + law.ledger + self.ledger[at:],
             elastic_modes=self.elastic_modes + law.elastic_modes, periods=periods, steady_slot=None,
             steady_cut=None, compiled_functions=None, compiled_slots=None, time_step_param=None,
         )

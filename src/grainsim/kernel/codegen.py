@@ -163,9 +163,15 @@ array argument per call, a few calls per step."""
 GEOMETRY_ARGUMENTS = {2: "cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y", 3: "cs, k, ri, rj, dist, nc, n1, n2, t1, t2"}
 """The geometry arguments of the laws' force and energy functions by dimension (grainsim.contact)."""
 
+CLAIM_ARGUMENTS = {2: "ai, aj", 3: "ui, uj"}
+"""The template's names for the contact point on grains i and j that ``claim`` is asked about:
+body-frame angles in 2D, body-frame unit vectors in 3D."""
+BREAK_ARGUMENTS = {2: "bi, bj", 3: "ui, uj"}
+"""The template's names for the broken contact's body-frame pointers that ``on_break`` gets."""
+
 
 def _model_calls(source: str, models, touch: int, imports: list[str], dimensions: int) -> str:
-    """``source`` with the imports and the init, force, energy and claim dispatch blocks of ``models``."""
+    """``source`` with the imports and the init, force, energy, claim and on-break dispatch blocks of ``models``."""
     for i, model in enumerate(models):
         for role, spec in sorted(model.functions.items()):
             module, name = _target(spec)
@@ -182,8 +188,23 @@ def _model_calls(source: str, models, touch: int, imports: list[str], dimensions
     claim = []
     for i, model in enumerate(models):
         if model.role == "claim":
-            claim += [f"tag = claim_{i}(mdata[{i}], i, j, ai, aj)", "if tag != 0:", f"    return np.int64({i}), tag"]
-    return _replace_block(source, "claim", claim + [f"return np.int64({touch}), NO_TAG"])
+            claim += [f"tag = claim_{i}(mdata[{i}], i, j, {CLAIM_ARGUMENTS[dimensions]})", "if tag != 0:",
+                      f"    return np.int64({i}), tag"]
+    source = _replace_block(source, "claim", claim + [f"return np.int64({touch}), NO_TAG"])
+    return _replace_block(source, "on_break", _on_break(models, BREAK_ARGUMENTS[dimensions]))
+
+
+def _on_break(models, pointers: str) -> list[str]:
+    """The break listeners' calls, when the scene has both a model whose contacts leave a scar
+    (``site_halfwidth``) and one that listens (``on_break``); else nothing."""
+    leavers = [i for i, m in enumerate(models) if m.has("site_halfwidth")]
+    listeners = [i for i, m in enumerate(models) if m.has("on_break")]
+    if not (leavers and listeners):
+        return ["pass"]
+    lines = ["hw = 0.0"]
+    for i in leavers:
+        lines += [f"if mid == {i}:", f"    hw = site_halfwidth_{i}(mdata[{i}], cs, k, ri, rj)"]
+    return lines + ["if hw > 0.0:"] + [f"    on_break_{i}(mdata[{i}], i, j, {pointers}, hw)" for i in listeners]
 
 
 def kernel_source(models, touch: int, profile: bool = False, parallel: bool = False, dimensions: int = 2) -> str:
@@ -215,17 +236,7 @@ def kernel_source(models, touch: int, profile: bool = False, parallel: bool = Fa
         source, "lane_mdata", ["params = (" + "".join(f"(params_{i},), " for i in range(len(models))) + ")"]
     )
     source = _replace_block(source, "steady_slot", _steady_slots(models))
-    source = _replace_block(source, "steady_book", _steady_books(models))
-
-    leavers = [i for i, m in enumerate(models) if m.has("site_halfwidth")]
-    listeners = [i for i, m in enumerate(models) if m.has("on_break")]
-    on_break = ["pass"]
-    if leavers and listeners:
-        on_break = ["hw = 0.0"]
-        for i in leavers:
-            on_break += [f"if mid == {i}:", f"    hw = site_halfwidth_{i}(mdata[{i}], cs, k, ri, rj)"]
-        on_break += ["if hw > 0.0:"] + [f"    on_break_{i}(mdata[{i}], i, j, bi, bj, hw)" for i in listeners]
-    return _replace_block(source, "on_break", on_break)
+    return _replace_block(source, "steady_book", _steady_books(models))
 
 
 def kernel_path(models, touch: int, profile: bool = False, parallel: bool = False, dimensions: int = 2) -> Path:

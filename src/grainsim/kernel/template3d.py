@@ -61,11 +61,22 @@ def model_energy(mdata, mid, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
 
 
 @jit
-def new_contact_model(mdata, i, j, ai, aj):
-    """The transition rule for a new contact: (model id, tag); in 3D the touch model's."""
+def new_contact_model(mdata, i, j, ui, uj):
+    """The transition rule for a new contact: (model id, tag). As in 2D, the claiming models
+    are asked in order, here with the body-frame unit vectors ui, uj of the contact point on
+    grains i and j; the scene's touch model takes the contact otherwise."""
     # <generated:claim>
     return 0, 0
     # </generated:claim>
+
+
+@jit
+def on_break(mdata, mid, cs, k, i, j, ri, rj, ui, uj):
+    """Tell the listening models that contact k (model ``mid``) broke, with its body-frame
+    pointers ui (on i) and uj (on j): the centres of the scars it leaves."""
+    # <generated:on_break>
+    pass
+    # </generated:on_break>
 
 
 @jit
@@ -99,9 +110,16 @@ def twist_reference(nc):
 
 
 @jit
-def add_contact(i, j, mid, tag, nc, dist, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, counts, mdata):
-    """Open a contact of model ``mid`` between i and j: pointers -nc on i, +nc on j, the
-    twisting pointers both on :func:`twist_reference` of i's pointer (in the body frames)."""
+def body_pointers(rot, i, j, nc):
+    """The body-frame directions of the contact point on grains i and j: -nc and +nc seen from
+    their frames (the new contact's pointers, and what the claiming models are asked about)."""
+    return rotated_back(quaternion(rot, i), scale(-1.0, nc)), rotated_back(quaternion(rot, j), nc)
+
+
+@jit
+def add_contact(i, j, mid, tag, ui, uj, dist, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, counts, mdata):
+    """Open a contact of model ``mid`` between i and j with the :func:`body_pointers` ui, uj, the
+    twisting pointers both on :func:`twist_reference` of ui (in the body frames)."""
     k = counts[N_CONTACTS]
     if k >= ci.shape[0]:
         return CONTACTS_FULL
@@ -109,14 +127,11 @@ def add_contact(i, j, mid, tag, nc, dist, rot, radius, ci, cj, cmodel, cptr, cst
         return GRAIN_CONTACTS_FULL
     ci[k] = i
     cj[k] = j
-    qi = quaternion(rot, i)
-    qj = quaternion(rot, j)
-    body = rotated_back(qi, scale(-1.0, nc))
-    t = twist_reference(body)
-    store(cptr, k, 0, body)
-    store(cptr, k, 3, rotated_back(qj, nc))
+    t = twist_reference(ui)
+    store(cptr, k, 0, ui)
+    store(cptr, k, 3, uj)
     store(cptr, k, 6, t)
-    store(cptr, k, 9, rotated_back(qj, rotated(qi, t)))
+    store(cptr, k, 9, rotated_back(quaternion(rot, j), rotated(quaternion(rot, i), t)))
     cmodel[k] = mid
     for s in range(cstate.shape[0]):
         cstate[s, k] = 0.0
@@ -149,8 +164,9 @@ def form_contacts(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli
         rsum = radius[i] + radius[j]
         if dx * dx + dy * dy + dz * dz <= rsum * rsum and not in_contact(gcont, gn, ci, cj, i, j):
             dist, nc = separation(pos, i, j)
-            mid, tag = new_contact_model(mdata, i, j, 0.0, 0.0)
-            status = add_contact(i, j, mid, tag, nc, dist, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn,
+            ui, uj = body_pointers(rot, i, j, nc)
+            mid, tag = new_contact_model(mdata, i, j, ui, uj)
+            status = add_contact(i, j, mid, tag, ui, uj, dist, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn,
                                  counts, mdata)
             if status != OK:
                 return status
@@ -164,7 +180,8 @@ def open_contacts(pairs, mids, pos, rot, radius, ci, cj, cmodel, cptr, cstate, g
         i = pairs[p, 0]
         j = pairs[p, 1]
         dist, nc = separation(pos, i, j)
-        status = add_contact(i, j, mids[p], NO_TAG, nc, dist, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn,
+        ui, uj = body_pointers(rot, i, j, nc)
+        status = add_contact(i, j, mids[p], NO_TAG, ui, uj, dist, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn,
                              counts, mdata)
         if status != OK:
             return status
@@ -207,6 +224,7 @@ def compute_forces(
             mdata, cmodel[k], cstate, k, radius[i], radius[j], dist, nc, n1, n2, t1, t2
         )
         if broken:
+            on_break(mdata, cmodel[k], cstate, k, i, j, radius[i], radius[j], vector(cptr, k, 0), vector(cptr, k, 3))
             remove_contact(k, ci, cj, cmodel, cptr, cstate, gcont, gn, counts)
             q = counts[N_PAIRS]
             if q >= nli.shape[0]:
