@@ -1,0 +1,237 @@
+"""The 3D kernel's break and claim paths with the rough contact, in Simulations.
+
+A bond of the tests-only scarring model (the 3D JKR contact with a ``site_halfwidth``,
+grainsim_rough.tests.scarring, standing in for the sintered neck) joins two grains of
+R = 0.1 um turned at random; they fly apart at 6 m/s each (m V^2 = 1.5e-16 J > E_break =
+6.1e-17 J), the bond breaks after ~80 steps and leaves a cap on each grain. Then the grains,
+turned again, are sent back at each other so that the new contact point lies just inside or
+just outside a cap. Two kernels are compiled: [jkr, scarring_jkr, rough] and [jkr, scarring_jkr].
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from grainsim import checkpoint
+from grainsim.contact import kernel_models
+from grainsim.errors import ResumeError
+from grainsim.kernel.codegen import kernel_source
+from grainsim.material import Material
+from grainsim.simulation import Scene, Simulation
+from grainsim.testing import approx, momenta
+from grainsim_jkr import law as jkr_law
+from grainsim_jkr.model import MODEL as JKR
+from grainsim_jkr.model import JKRParams, jkr_constants
+from grainsim_rough import law3d
+from grainsim_rough.model import MODEL as ROUGH
+from grainsim_rough.model import RoughParams
+from grainsim_rough.tests.scarring import MODEL as SCARRING
+
+MAT = Material()
+R = 0.1e-6
+F = 0.1
+C = jkr_constants(JKRParams(), MAT, R)
+HW = math.asin(C["a0"] / R)
+"""The scarring model's half-width for two grains of R (a0 of R* = R / 2)."""
+DT = 2e-12
+SPEED = 6.0
+EPS = 1e-9
+"""rad: far above the round-off of a body-frame direction through two quaternion turns (~1e-15),
+far below the cap (HW = 0.124 rad)."""
+FULL = [(JKR, JKRParams()), (SCARRING, JKRParams()), (ROUGH, RoughParams(f=F))]
+NO_ROUGH = FULL[:2]
+ROUGH_ID = 2
+
+
+def quaternion(rotation):
+    x, y, z, w = rotation.as_quat()
+    return np.array([w, x, y, z])
+
+
+def body(rotation, world):
+    """The world vector in the body frame of a grain turned by ``rotation``."""
+    return rotation.inv().apply(world)
+
+
+def scene(models, pos, vel, rots, omega=None, bonded=False):
+    return Scene(
+        material=MAT, models=models, touch=0, pos=np.asarray(pos, dtype=float), vel=np.asarray(vel, dtype=float),
+        phi=np.array([quaternion(r) for r in rots]), omega=None if omega is None else np.asarray(omega, dtype=float),
+        radius=np.full(2, R), mass=np.full(2, MAT.grain_mass(R)),
+        pairs=np.array([[0, 1]] if bonded else np.zeros((0, 2)), dtype=np.int64),
+        pair_models=np.array([1] if bonded else [], dtype=np.int64),
+    )
+
+
+def broken_bond(models=FULL, seed=0):
+    """The grains along a random direction e (from 1 to 0) at the JKR rest distance, bonded, flying
+    apart; advanced until the bond broke. Returns (sim, e, rotations)."""
+    rng = np.random.default_rng(seed)
+    e = rng.normal(size=3)
+    e /= np.linalg.norm(e)
+    rots = [Rotation.random(random_state=rng), Rotation.random(random_state=rng)]
+    d = 2 * R - C["delta_0"]
+    sim = Simulation(scene(models, [d * e, [0, 0, 0]], [SPEED * e, -SPEED * e], rots, bonded=True), DT, 0.2 * R)
+    assert sim.state.n_contacts == 1
+    sim.advance(200)
+    assert sim.state.n_contacts == 0
+    return sim, e, rots
+
+
+@pytest.fixture(scope="module")
+def broken():
+    return broken_bond()
+
+
+def test_a_broken_bond_leaves_caps_on_both_grains(broken):
+    """Caps on grain 0 at -e and on grain 1 at +e, in their body frames (the pointers the bond had:
+    no spin, no cut, so they are those of formation), to 1e-14; half-width asin(a0 / R) to 1e-13."""
+    sim, e, rots = broken
+    caps, ncaps = sim.mdata[ROUGH_ID][3], sim.mdata[ROUGH_ID][4]
+    assert ncaps.tolist() == [1, 1]
+    np.testing.assert_allclose(caps[0, 0, :3], body(rots[0], -e), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(caps[1, 0, :3], body(rots[1], e), rtol=0, atol=1e-14)
+    assert caps[0, 0, 3] == approx(HW, rel=1e-13) and caps[1, 0, 3] == approx(HW, rel=1e-13)
+    books = sim.books()
+    assert books["counts"]["contacts_broken"] == 1 and books["counts"]["rough_sites"] == 2
+    assert books["balance_error"] < 5e-3  # a brittle break is an O(dt) event, as in 2D
+
+
+def off_centre(centre, angle, rng):
+    """A unit vector at ``angle`` from the unit ``centre``, towards a random side."""
+    axis = np.cross(centre, rng.normal(size=3))
+    return Rotation.from_rotvec(angle * axis / np.linalg.norm(axis)).apply(centre)
+
+
+def turned_to(target, world, rng):
+    """A rotation that takes the body vector ``target`` to the world vector ``world``, with a random
+    turn about ``world`` (so each case turns the grains differently)."""
+    align, _ = Rotation.align_vectors([world], [target])
+    return Rotation.from_rotvec(rng.uniform(-math.pi, math.pi) * world) * align
+
+
+def approach(models, caps, ncaps, ui, uj, seed, spin=0.0, slide=0.0):
+    """A fresh Simulation (no contact) with the given caps, grain 0 turned so that its contact point
+    will be the body direction ui, grain 1 so that its point will be uj, 0.2 nm apart and closing
+    at 2 m/s along the line of centres (plus ``slide`` m/s across it, and spins of ``spin`` rad/s)."""
+    rng = np.random.default_rng(seed)
+    nc = rng.normal(size=3)
+    nc /= np.linalg.norm(nc)
+    rots = [turned_to(ui, -nc, rng), turned_to(uj, nc, rng)]
+    across = np.cross(nc, rng.normal(size=3))
+    across *= slide / np.linalg.norm(across)
+    vel = [-nc + across, nc - across]
+    omega = rng.normal(0.0, spin, (2, 3))
+    sim = Simulation(scene(models, [(2 * R + 0.002 * R) * nc, [0, 0, 0]], vel, rots, omega), DT, 0.2 * R)
+    sim.mdata[ROUGH_ID][3][:] = caps
+    sim.mdata[ROUGH_ID][4][:] = ncaps
+    for _ in range(10):
+        sim.advance(20)
+        if sim.state.n_contacts:
+            return sim
+    raise AssertionError("no contact formed")
+
+
+CASES = {
+    # (angle of grain 0's point from its cap, of grain 1's): model, tag
+    "inside on 0": ((HW - EPS, 2.0), ROUGH_ID, 1),
+    "outside on 0": ((HW + EPS, 2.0), 0, 0),
+    "inside on 1": ((2.0, HW - EPS), ROUGH_ID, 2),
+    "outside on 1": ((2.0, HW + EPS), 0, 0),
+    "inside on both": ((HW - EPS, HW - EPS), ROUGH_ID, 3),
+    "outside on both": ((HW + EPS, HW + EPS), 0, 0),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_new_contact_at_a_cap_rim_after_the_grains_turned(broken, case):
+    """The caps of the broken bond; the grains turned anew; the new contact point at HW -+ EPS from
+    a cap centre on grain 0, on grain 1 or on both (2 rad: far from it): inside, the contact is
+    rough with the tag's adhesive R* (f R / (1 + f) on one side, f R / 2 on both, to 1e-14);
+    outside, it is the JKR touch model's (R / 2)."""
+    sim, _, _ = broken
+    caps, ncaps = sim.mdata[ROUGH_ID][3], sim.mdata[ROUGH_ID][4]
+    (angle_i, angle_j), model, tag = CASES[case]
+    rng = np.random.default_rng(sorted(CASES).index(case))
+    ui, uj = off_centre(caps[0, 0, :3], angle_i, rng), off_centre(caps[1, 0, :3], angle_j, rng)
+    new = approach(FULL, caps, ncaps, ui, uj, seed=sorted(CASES).index(case))
+    assert new.contact_models().tolist() == [model]
+    rstar = {0: R / 2, 1: F * R / (1 + F), 2: F * R / (1 + F), 3: F * R / 2}[tag]
+    assert new.state.cstate[jkr_law.RSTAR_ADH, 0] == approx(rstar, rel=1e-14)
+    # The contact's pointers are the points asked about (the cap test saw these directions).
+    np.testing.assert_allclose(new.state.cptr[0, :3], ui, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(new.state.cptr[0, 3:6], uj, rtol=0, atol=1e-12)
+
+
+def test_momenta_conserved_through_a_claim(broken):
+    """Spinning grains sliding across each other meet on both caps' centres: the contact is rough,
+    rolls, slides and twists; linear and angular momentum hold over 3000 steps to 1e-12 of their
+    scales (pairwise forces; the 3D JKR law's torques from a rotation-invariant energy)."""
+    sim, _, _ = broken
+    caps, ncaps = sim.mdata[ROUGH_ID][3], sim.mdata[ROUGH_ID][4]
+    new = approach(FULL, caps, ncaps, caps[0, 0, :3], caps[1, 0, :3], seed=11, spin=3e8, slide=0.5)
+    assert new.contact_models().tolist() == [ROUGH_ID]
+    p0, l0 = momenta(new.state)
+    new.advance(3000)
+    books = new.books()
+    assert books["dissipated"]["rolling_friction"] > 0 and books["dissipated"]["twisting_friction"] > 0
+    p1, l1 = momenta(new.state)
+    s = new.state
+    pscale = float(np.sum(s.mass * np.linalg.norm(s.vel, axis=1))) + 2 * float(s.mass[0])
+    lscale = pscale * 3 * R + float(np.sum(s.inertia * 3e8))
+    assert np.abs(p1 - p0).max() < 1e-12 * pscale
+    assert np.abs(l1 - l0).max() < 1e-12 * lscale
+
+
+def test_without_rough_no_claim_code_and_no_caps():
+    """[jkr, scarring_jkr]: the kernel has no claim or on-break call (a scene without rough pays
+    nothing), the bond breaks the same, the data tuples carry no cap arrays."""
+    def source_of(models):
+        return kernel_source(kernel_models([(m.in_dimensions(3), p) for m, p in models], 0), 0, dimensions=3)
+
+    source, full = source_of(NO_ROUGH), source_of(FULL)
+    # (site_halfwidth is imported, as in 2D, but never called: numba compiles nothing of it.)
+    assert "claim_" not in source and "on_break_" not in source and "site_halfwidth_1(" not in source
+    assert "claim_2(" in full and "on_break_2(" in full and "site_halfwidth_1(" in full  # the check can fail
+    sim, _, _ = broken_bond(NO_ROUGH)
+    assert [len(md) for md in sim.mdata] == [3, 3]
+    assert sim.books()["counts"]["contacts_broken"] == 1
+
+
+def record_of(sim):
+    state, values, extras = sim.snapshot()
+    return checkpoint.RunRecord(state=state, ledger=values, extras=extras, reference_energy=0.0, initial_kinetic=1.0,
+                                energy_scale=1.0, wall_seconds=0.0, phase_seconds={}, observers={})
+
+
+def test_checkpoint_round_trip_of_the_caps_is_bit_identical(broken, tmp_path):
+    """The caps written to a checkpoint and read back into a fresh Simulation of the scene: bit for bit."""
+    sim, e, rots = broken
+    path = tmp_path / "checkpoint.npz"
+    checkpoint.write(path, record_of(sim), "digest")
+    fresh = Simulation(sim.scene, DT, 0.2 * R)
+    record = checkpoint.read(path, "digest").record(fresh)
+    fresh.restore_snapshot((record.state, record.ledger, record.extras))
+    for a, b in zip(sim.mdata[ROUGH_ID][3:], fresh.mdata[ROUGH_ID][3:]):
+        assert a.dtype == b.dtype and a.shape == b.shape and np.array_equal(a, b)
+    assert fresh.mdata[ROUGH_ID][4].tolist() == [1, 1]
+
+
+@pytest.mark.parametrize("damage, message", [
+    (lambda caps, n: caps.__setitem__((0, 0, 0), caps[0, 0, 0] + 1e-3), "cap centres that are not unit vectors"),
+    (lambda caps, n: caps.__setitem__((1, 0, 3), 4.0), r"cap half-widths outside \[0, pi\]"),
+    (lambda caps, n: n.__setitem__(0, 99), r"site counts out of range 0..8"),
+])
+def test_a_bad_3d_checkpoint_of_caps_is_refused(broken, tmp_path, damage, message):
+    """Damaged caps (checksums rewritten: the file is consistent, its numbers are not) are refused
+    with the model's name and what is wrong, not run."""
+    sim, _, _ = broken
+    record = record_of(sim)
+    caps, ncaps = record.extras[-2], record.extras[-1]
+    damage(caps, ncaps)
+    path = tmp_path / "checkpoint.npz"
+    checkpoint.write(path, record, "digest")
+    with pytest.raises(ResumeError, match=f"contact model 'rough': .*{message}"):
+        checkpoint.read(path, "digest").record(Simulation(sim.scene, DT, 0.2 * R))
