@@ -235,3 +235,24 @@ def test_a_bad_3d_checkpoint_of_caps_is_refused(broken, tmp_path, damage, messag
     checkpoint.write(path, record, "digest")
     with pytest.raises(ResumeError, match=f"contact model 'rough': .*{message}"):
         checkpoint.read(path, "digest").record(Simulation(sim.scene, DT, 0.2 * R))
+
+
+def test_a_3d_config_with_rough_loads_and_runs(tmp_path):
+    """contacts.models.rough in a dimensions: 3 scene is accepted now (it was refused without a 3D
+    law); without a model that leaves scars it records none, and the contact is JKR's. A rough
+    choice the 3D law lacks is still refused, naming the key."""
+    from grainsim import api
+    from grainsim.config import load_config
+    from grainsim.configtools import ConfigError
+
+    data = {"scene": "pair", "pair": {"dimensions": 3, "velocity": 3.0, "offset": 0.5, "bonded": False,
+                                      "separation": 2.1, "spin": 1e8},
+            "contacts": {"models": {"rough": {}}}, "run": {"max_time": 3, "chunk_steps": 50},
+            "observers": ["energy", "contacts"]}
+    summary = api.run(load_config(data), tmp_path / "out").summary
+    assert summary["dimensions"] == 3 and summary["energy_balance_error"] < 0.02
+    assert summary["contacts_by_model"] == {"jkr": 1, "rough": 0}
+    assert summary["events"]["rough_sites"] == 0 and summary["events"]["contacts_formed"] == 1
+    with pytest.raises(ConfigError, match="only its default") as info:
+        load_config({**data, "contacts": {"models": {"rough": {"snap_in": "dissipated"}}}})
+    assert "contacts.models.rough.snap_in" in str(info.value)
