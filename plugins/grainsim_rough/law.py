@@ -28,6 +28,8 @@ true radii:
 So F_c = 3 pi gamma f R* with both sides rough (R* = R/2 for equal grains),
 3 pi gamma R f/(1 + f) with one.
 
+The 3D law (caps instead of angles) is :mod:`grainsim_rough.law3d`.
+
 Data tuple: ``(params, ledger, elastic, sites, nsites)``: params the JKR
 vector (grainsim_jkr.law.params_vector) followed by f and max_sites; ledger
 the JKR entries followed by two counts of this model; sites (N, max_sites, 2)

@@ -5,7 +5,7 @@ functions, same ledger channels, which reports sum with the JKR model's)
 whose adhesion uses R_rough = f R on the grain(s) where a sintered neck
 broke; see :mod:`grainsim_rough.law` for which quantities use R_rough.
 Its site list exists only when the model is in the scene: ``pack`` allocates
-it.
+it (angles in 2D, spherical caps in 3D: :mod:`grainsim_rough.law3d`).
 """
 
 from __future__ import annotations

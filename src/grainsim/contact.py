@@ -89,6 +89,17 @@ perpendicular to nc at formation, equal there, rotating with grains i and j)::
 
 The same rules hold; the stored energy must not change under a common rotation
 of everything (then the torques and forces conserve angular momentum).
+The optional functions below keep their 2D names and roles in 3D, with the
+angles replaced by body-frame unit vectors (a scar on a sphere is a spherical
+cap: a centre direction and an angular half-width)::
+
+    site_halfwidth(md, cs, k, ri, rj) -> float             (as in 2D)
+    claim(md, i, j, ui, uj) -> tag
+        ui, uj: the body-frame unit vectors of the new contact point on grains
+        i and j (-nc in i's frame, +nc in j's: the new contact's pointers)
+    on_break(md, i, j, ui, uj, halfwidth) -> None
+        ui, uj: the broken contact's body-frame pointers n1 (on i), n2 (on j),
+        the centres of the caps it leaves
 
 A choice between laws that the kernel should compile rather than test at
 every call (so that the default costs nothing) is made by
