@@ -66,32 +66,40 @@ def on_site(sites, nsites, g, angle):
 
 
 @jit
+def tag_of(rough_i, rough_j):
+    """The claim's tag for a contact point on a site of grain i and/or of grain j."""
+    return (ROUGH_I if rough_i else 0) + (ROUGH_J if rough_j else 0)
+
+
+@jit
 def claim(md, i, j, ai, aj):
     """Tag of a new contact between i and j: 0 none, 1 rough on i, 2 on j, 3 on both."""
-    sites = md[3]
+    return tag_of(on_site(md[3], md[4], i, ai), on_site(md[3], md[4], j, aj))
+
+
+@jit
+def take_row(md, g, l_sites, l_dropped):
+    """The row for a new site on grain g, counted in ledger entry ``l_sites``; -1 when grain g's
+    list is full (the drop counted in ``l_dropped``). Shared with the 3D law, whose ledger
+    holds the counts at other indices."""
     nsites = md[4]
-    tag = 0
-    if on_site(sites, nsites, i, ai):
-        tag += ROUGH_I
-    if on_site(sites, nsites, j, aj):
-        tag += ROUGH_J
-    return tag
+    led = md[1]
+    n = nsites[g]
+    if n >= md[3].shape[1]:
+        led[l_dropped] += 1.0
+        return -1
+    nsites[g] = n + 1
+    led[l_sites] += 1.0
+    return n
 
 
 @jit
 def add_site(md, g, angle, halfwidth):
     """Record one site on grain g; a full list drops it and counts the drop."""
-    sites = md[3]
-    nsites = md[4]
-    led = md[1]
-    n = nsites[g]
-    if n >= sites.shape[1]:
-        led[L_SITES_DROPPED] += 1.0
-        return
-    sites[g, n, S_ANGLE] = wrap(angle)
-    sites[g, n, S_HALFWIDTH] = halfwidth
-    nsites[g] = n + 1
-    led[L_SITES] += 1.0
+    n = take_row(md, g, L_SITES, L_SITES_DROPPED)
+    if n >= 0:
+        md[3][g, n, S_ANGLE] = wrap(angle)
+        md[3][g, n, S_HALFWIDTH] = halfwidth
 
 
 @jit

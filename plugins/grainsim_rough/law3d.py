@@ -38,7 +38,7 @@ import math
 from grainsim.jit import jit
 from grainsim.vectors3 import cross, dot, norm
 from grainsim_jkr.law3d import L_TWIST, form
-from grainsim_rough.law import P_F, ROUGH_I, ROUGH_J, adhesive_rstar
+from grainsim_rough.law import P_F, adhesive_rstar, tag_of, take_row
 
 L_SITES, L_SITES_DROPPED = L_TWIST + 1, L_TWIST + 2
 
@@ -67,32 +67,18 @@ def on_cap(caps, ncaps, g, u):
 def claim(md, i, j, ui, uj):
     """Tag of a new contact between i and j with contact-point directions ui, uj (body frames):
     0 none, 1 rough on i, 2 on j, 3 on both."""
-    caps = md[3]
-    ncaps = md[4]
-    tag = 0
-    if on_cap(caps, ncaps, i, ui):
-        tag += ROUGH_I
-    if on_cap(caps, ncaps, j, uj):
-        tag += ROUGH_J
-    return tag
+    return tag_of(on_cap(md[3], md[4], i, ui), on_cap(md[3], md[4], j, uj))
 
 
 @jit
 def add_cap(md, g, u, halfwidth):
     """Record one cap on grain g centred on the body-frame unit vector u; a full list drops it
     and counts the drop."""
-    caps = md[3]
-    ncaps = md[4]
-    led = md[1]
-    n = ncaps[g]
-    if n >= caps.shape[1]:
-        led[L_SITES_DROPPED] += 1.0
-        return
-    for d in range(3):
-        caps[g, n, d] = u[d]
-    caps[g, n, C_HALFWIDTH] = halfwidth
-    ncaps[g] = n + 1
-    led[L_SITES] += 1.0
+    n = take_row(md, g, L_SITES, L_SITES_DROPPED)
+    if n >= 0:
+        for d in range(3):
+            md[3][g, n, d] = u[d]
+        md[3][g, n, C_HALFWIDTH] = halfwidth
 
 
 @jit

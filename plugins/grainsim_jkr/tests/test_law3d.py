@@ -78,8 +78,11 @@ def test_forces_and_torques_are_minus_the_energy_gradient(seed):
     and the orientation of grain i, and in the orientation of grain j, against the law's force
     and torques. Steps of 1e-4 of each displacement's scale: the differences are exact to
     O(h^2) ~ 1e-8 relative; tolerance 1e-5 of the largest component."""
-    rng = np.random.default_rng(seed)
-    pair = Pair(rng, r2=R * (1.0 + 0.5 * seed))
+    assert_minus_gradient(Pair(np.random.default_rng(seed), r2=R * (1.0 + 0.5 * seed)))
+
+
+def assert_minus_gradient(pair):
+    """The check of the test above on ``pair`` (whatever law constants its contact holds)."""
     f, m1, m2, cut, *_, broken = pair.force()
     assert not cut and not broken
     h = 1e-4 * C["delta_0"]

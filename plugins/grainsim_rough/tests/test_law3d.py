@@ -15,7 +15,7 @@ from grainsim_jkr import law as jkr_law
 from grainsim_jkr import law3d as jkr_law3d
 from grainsim_jkr.model import MODEL as JKR
 from grainsim_jkr.model import JKRParams, jkr_constants
-from grainsim_jkr.tests.test_law3d import Pair, normal_force, turn
+from grainsim_jkr.tests.test_law3d import Pair, assert_minus_gradient, normal_force, turn
 from grainsim_rough import law3d
 from grainsim_rough.model import MODEL, RoughParams, check_extras, pack
 
@@ -175,31 +175,7 @@ def test_forces_and_torques_are_minus_the_energy_gradient(seed, tag):
     keep the rough contact's shorter sliding spring (u_t_c from its a0) uncut."""
     pair = Pair(np.random.default_rng(seed), tilt=3e-4)
     pair.md, pair.cs = rough_contact(tag)
-    f, m1, m2, cut, *_, broken = pair.force()
-    assert not cut and not broken
-    h = 1e-4 * jkr_constants(JKRParams(), MAT, R)["delta_0"]
-    grad_x = []
-    for d in range(3):
-        e = np.eye(3)[d]
-        pair.x[0] = pair.x[0] + h * e
-        up = pair.energy()
-        pair.x[0] = pair.x[0] - 2 * h * e
-        down = pair.energy()
-        pair.x[0] = pair.x[0] + h * e
-        grad_x.append((up - down) / (2 * h))
-    assert np.allclose(-np.array(grad_x), f, rtol=0, atol=1e-5 * np.abs(f).max())
-    a = 1e-6
-    for g, torque in ((0, m1), (1, m2)):
-        grad = []
-        start = pair.rot[g]
-        for d in range(3):
-            pair.rot[g] = turn(np.eye(3)[d], a) @ start
-            up = pair.energy()
-            pair.rot[g] = turn(np.eye(3)[d], -a) @ start
-            down = pair.energy()
-            grad.append((up - down) / (2 * a))
-        pair.rot[g] = start
-        assert np.allclose(-np.array(grad), torque, rtol=0, atol=1e-5 * np.abs(torque).max())
+    assert_minus_gradient(pair)
     # Every spring loaded: the check covers rolling, sliding and twisting.
     assert np.all(pair.md[2] > 0.0) and pair.md[2].size == 4
 
