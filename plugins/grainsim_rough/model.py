@@ -120,7 +120,7 @@ def check_extras(params: RoughParams, extras) -> list[str]:
     sites, nsites = extras
     problems = []
     if nsites.size and (nsites.min() < 0 or nsites.max() > params.max_sites):
-        return [f"site counts out of range 0..{params.max_sites}"]
+        problems.append(f"site counts out of range 0..{params.max_sites}")
     if not np.all(np.isfinite(sites)):
         problems.append("non-finite site angles" if sites.shape[-1] == SITE_COLUMNS[2] else "non-finite caps")
     if sites.shape[-1] == law3d.CAP_COLUMNS:

@@ -15,7 +15,11 @@ One step: half kick, drift (positions by v dt, orientations by the exact
 rotation omega dt, renormalised: :func:`grainsim.vectors3.step_quaternion`),
 forces, half kick. The contact pass is one loop calling each contact's
 ``force``: the 2D kernel's vectorised steady pass, its multi-threaded and
-profiling variants have no 3D counterpart yet.
+profiling variants have no 3D counterpart yet. As in 2D, a new contact goes to
+the first claiming model that claims it, given the body-frame unit vectors of
+the contact point on both grains, and a broken contact's body-frame pointers go
+to the listening models before it is removed (``new_contact_model``,
+``on_break``: generated only for a scene with such models).
 """
 
 import math
