@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 
 from grainsim.jit import jit
+from grainsim.pointers3 import sliding_displacement, sliding_force, twist_angle, twisting_force
 from grainsim.vectors3 import add, combine, cross, dot, norm, perpendicular, scale, sub, turn_about, turn_towards
 from grainsim_jkr.law import (
     DC, E_BREAK_COEFF, FC, INV_D0, KR, KT, L_BREAK, L_BROKEN, L_FORM, L_FORMED, L_ROLL, L_SLIDE, N_LEDGER, P_G,
@@ -81,20 +82,12 @@ def init(md, cs, k, ri, rj, dist, tag):
 
 
 @jit
-def twist_angle(nc, t1, t2):
-    """(phi, S, C): the angle about nc from t1 to t2, phi = atan2(S, C)."""
-    s = dot(nc, cross(t1, t2))
-    c = dot(t1, t2) - dot(t1, nc) * dot(t2, nc)
-    return math.atan2(s, c), s, c
-
-
-@jit
 def displacements(rstar, ri, rj, nc, n1, n2, t1, t2):
     """(xi, v, zeta, phi) of the module docstring."""
     xi = scale(rstar, add(n1, n2))
-    v = combine(ri, n1, -rj, n2)
+    v, zeta = sliding_displacement(ri, rj, nc, n1, n2)
     phi, _, _ = twist_angle(nc, t1, t2)
-    return xi, v, perpendicular(v, nc), phi
+    return xi, v, zeta, phi
 
 
 @jit
@@ -134,24 +127,12 @@ def spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
     """(f, m1, m2): the force on grain i and the torques of the rolling, sliding and twisting
     springs, minus the gradient of their energy (module docstring)."""
     rstar = cs[RSTAR, k]
-    xi, v, zeta, phi = displacements(rstar, ri, rj, nc, n1, n2, t1, t2)
+    _, v, zeta, _ = displacements(rstar, ri, rj, nc, n1, n2, t1, t2)
     kr = cs[KR, k] * rstar * rstar
-    ks = cs[KT, k]
     roll = scale(kr, cross(n1, n2))
-    # Sliding: dU/dn1 = ks ri zeta, dU/dn2 = -ks rj zeta, dU/dnc = -ks (v . nc) v.
-    m1 = sub(scale(-ks * ri, cross(n1, zeta)), roll)
-    m2 = add(scale(ks * rj, cross(n2, zeta)), roll)
-    f = scale(ks * dot(v, nc) / dist, zeta)
-    # Twisting: dU = ktw phi (C dS - S dC) / (S^2 + C^2).
-    _, s, c = twist_angle(nc, t1, t2)
-    w = cs[KTW, k] * phi / (s * s + c * c)
-    g1 = combine(w * c, cross(t2, nc), -w * s, perpendicular(t2, nc))
-    g2 = combine(w * c, cross(nc, t1), -w * s, perpendicular(t1, nc))
-    gn = combine(w * c, cross(t1, t2), w * s, combine(dot(t1, nc), t2, dot(t2, nc), t1))
-    m1 = sub(m1, cross(t1, g1))
-    m2 = sub(m2, cross(t2, g2))
-    f = combine(1.0, f, -1.0 / dist, perpendicular(gn, nc))
-    return f, m1, m2
+    f, m1, m2 = sliding_force(cs[KT, k], ri, rj, dist, nc, n1, n2, v, zeta)
+    ft, mt1, mt2 = twisting_force(cs[KTW, k], dist, nc, t1, t2)
+    return add(f, ft), add(sub(m1, roll), mt1), add(add(m2, roll), mt2)
 
 
 @jit

@@ -21,7 +21,7 @@ import math
 import attrs
 
 from grainsim.configtools import added_option
-from grainsim.contact import ContactModel, LedgerEntry
+from grainsim.contact import ContactModel, Law3D, LedgerEntry
 from grainsim.validators import one_of
 from grainsim_sinter import geometry, law
 
@@ -167,6 +167,41 @@ def compiled_functions(params: SinterParams, models, touch: int) -> dict[str, st
     ``mid_plane`` runs the code it had before the choice existed)."""
     return dict(RADIUS_LEVER_FUNCTIONS) if params.shear_lever == "radius" else {}
 
+def twisting_stiffness(params: SinterParams, material, radius: float) -> float:
+    """k_tw = pi a^4 G / (2 d) = k_st a^2 / 2 (N m / rad): the torsion of the neck disk (polar
+    moment pi a^4 / 2, thickness d of the 2D springs), the 3D law's spring (grainsim_sinter.law3d)."""
+    constants = sinter_constants(params, material, radius)
+    return 0.5 * constants["a"] ** 2 * constants["k_st"]
+
+
+def twisting_periods(params: SinterParams, material, radius: float, mass: float, inertia: float) -> dict[str, float]:
+    """Period of the 3D torsion spring between two equal grains: k_tw on the relative rotation
+    about the line of centres (1/I each)."""
+    return {"sinter twisting": 2.0 * math.pi / math.sqrt(twisting_stiffness(params, material, radius) * 2.0 / inertia)}
+
+
+def compiled_functions_3d(params: SinterParams, models, touch: int) -> dict[str, str]:
+    """The 3D laws with the grains' radii as shear levers for ``shear_lever: radius``."""
+    if params.shear_lever != "radius":
+        return {}
+    return {role: f"grainsim_sinter.law3d:{role}_radius" for role in ("force", "energy")}
+
+
+THREE_D = Law3D(
+    functions={**{role: f"grainsim_sinter.law3d:{role}" for role in ("init", "force", "energy")},
+               "site_halfwidth": FUNCTIONS["site_halfwidth"]},
+    slots=SLOTS + ("k_tw",),
+    ledger=(
+        LedgerEntry("break_sintered_twisting", doc="stored energy of necks that broke in torsion (3D)"),
+        LedgerEntry("necks_broken_twisting", kind="count"),
+    ),
+    elastic_modes=("twisting",),
+    periods=twisting_periods,
+    compiled_functions=compiled_functions_3d,
+)
+"""The 3D neck: stretching, shear and bending as vectors, and torsion (grainsim_sinter.law3d); its
+``site_halfwidth`` is the 2D one (it does not depend on the dimensions)."""
+
 MODEL = ContactModel(
     name="sinter",
     params=SinterParams,
@@ -181,5 +216,6 @@ MODEL = ContactModel(
     constants=sinter_constants,
     energy_bounds=energy_bounds,
     compiled_functions=compiled_functions,
+    three_d=THREE_D,
     doc="sintered neck: linear stretching, shear and bending springs, brittle break (source Section 3.1)",
 )

@@ -10,8 +10,7 @@
 * the number of steps the run can take, within 64-bit step counters;
 * ``run.threads`` within the threads numba can run here;
 * a 3D scene (``dimensions: 3``) names only contact models with a 3D law (and none of
-  their choices that law lacks) and observers that work in 3D, no ``sinter`` block and
-  spherical grains;
+  their choices that law lacks), observers that work in 3D and spherical grains;
 * the memory the scene needs (:mod:`grainsim.memory`) against what the
   machine has: a scene too large is refused with the estimate.
 
@@ -110,8 +109,6 @@ def _check_dimensions(config, marks) -> None:
     if dimensions == 2:
         return
     reg = registry()
-    if config.sinter is not None:
-        raise marks.error(("sinter",), f"sintered scenes exist in 2D only so far ({config.scene}.dimensions is 3)")
     if config.grains.inertia != "sphere":
         raise marks.error(("grains", "inertia"), f"{config.grains.inertia!r} is a 2D grain; a 3D scene has spheres")
     for name, params in config.contacts.models.items():

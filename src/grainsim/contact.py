@@ -150,6 +150,8 @@ class Law3D:
     unsupported: Callable[..., list[str]] | None = None
     """``unsupported(params) -> ["key: why", ...]``: parameter choices the 3D law does not have
     yet (a 3D scene with them is refused at load time)."""
+    compiled_functions: Callable[..., dict[str, str]] | None = None
+    """As :attr:`ContactModel.compiled_functions`, naming 3D functions (the neck's ``shear_lever``)."""
 
     def __attrs_post_init__(self):
         missing = {"init", "force", "energy"} - set(self.functions)
@@ -237,8 +239,8 @@ class ContactModel:
 
     def in_dimensions(self, dimensions: int) -> "ContactModel":
         """The record a scene of ``dimensions`` uses: itself in 2D; in 3D the record with the
-        3D law's functions, slots, ledger, modes and periods, and without the 2D kernel's
-        steady path and compiled choices. ValueError when the model has no 3D law."""
+        3D law's functions, slots, ledger, modes, periods and compiled choices, and without the
+        2D kernel's steady path. ValueError when the model has no 3D law."""
         if dimensions == 2 or (self.three_d is not None and self.functions == self.three_d.functions):
             return self
         if self.three_d is None:
@@ -251,7 +253,7 @@ class ContactModel:
         return attrs.evolve(
             self, functions=dict(law.functions), slots=law.slots, ledger=self.ledger + law.ledger,
             elastic_modes=self.elastic_modes + law.elastic_modes, periods=periods, steady_slot=None,
-            steady_cut=None, compiled_functions=None, compiled_slots=None, time_step_param=None,
+            steady_cut=None, compiled_functions=law.compiled_functions, compiled_slots=None, time_step_param=None,
         )
 
     def default_params(self) -> Any:

@@ -20,7 +20,7 @@ def grainsim_observers():
                      dimensions=(2, 3)),
         ObserverSpec("outcome", OutcomeParams, OutcomeObserver, "sticking/bouncing/fragmentation; stops a settled run",
                      dimensions=(2, 3)),
-        ObserverSpec("necks", NoParams, NeckObserver, "broken sintered necks by mode; E_k/E_sint"),
+        ObserverSpec("necks", NoParams, NeckObserver, "broken sintered necks by mode; E_k/E_sint", dimensions=(2, 3)),
         ObserverSpec("contacts", NoParams, ContactCountObserver, "contacts per grain; E_k/E_roll", dimensions=(2, 3)),
         ObserverSpec("snapshots", SnapshotParams, SnapshotObserver, "PNG panels of the state over time"),
         ObserverSpec("trajectory", TrajectoryParams, TrajectoryObserver, "extended XYZ trajectory for OVITO"),

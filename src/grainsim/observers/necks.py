@@ -5,8 +5,12 @@ from __future__ import annotations
 import math
 
 from grainsim.observers import Observer
+from grainsim.scenes import scene_dimensions
 
 MODES = ("rolling", "sliding", "stretching")
+"""The break modes of a neck in 2D."""
+MODES_3D = MODES + ("twisting",)
+"""In 3D the neck also breaks in torsion (grainsim_sinter.law3d)."""
 
 
 def collision_energy(context) -> float:
@@ -17,15 +21,16 @@ def collision_energy(context) -> float:
 
 
 class NeckObserver(Observer):
-    """Necks broken in each mode, per grain, against E_k / E_sint."""
+    """Necks broken in each mode (twisting too in 3D), per grain, against E_k / E_sint."""
 
     name = "necks"
 
     def finish(self, sim, context) -> dict:
         counts = sim.ledger.counts()
         n = sim.state.n_grains
-        broken = {mode: counts.get(f"necks_broken_{mode}", 0) for mode in MODES}
         config = context.config
+        modes = MODES_3D if scene_dimensions(config) == 3 else MODES
+        broken = {mode: counts.get(f"necks_broken_{mode}", 0) for mode in modes}
         beta = config.sinter.beta if config.sinter is not None else None
         e_sint = math.pi * config.material.gamma * (beta * config.grains.radius) ** 2 if beta else None
         return {
