@@ -262,7 +262,6 @@ def test_3d_checkpoint_with_2d_pointers_is_refused(tmp_path):
 
 @pytest.mark.parametrize("extra, key, message", [
     ({"contacts": {"models": {"rough": {}}}}, "contacts.models.rough", "has no 3D law"),
-    ({"sinter": {"beta": 0.5}}, "sinter", "2D only"),
     ({"contacts": {"models": {"jkr": {"snap_in": "dissipated"}}}}, "snap_in", "only its default"),
     ({"observers": ["snapshots"]}, "observers.snapshots", "2D only"),
     ({"grains": {"inertia": "disk"}}, "grains.inertia", "2D grain"),

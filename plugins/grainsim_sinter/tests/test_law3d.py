@@ -322,11 +322,12 @@ def test_energy_books_close_as_dt_squared():
 
 
 def test_planar_3d_pair_is_the_2d_pair():
-    """A neck in the z = 0 plane, pulled apart obliquely and spun about z until it breaks: the 3D
+    """A neck in the z = 0 plane, pulled apart obliquely and spun about z until it breaks in shear: the 3D
     kernel and law give the 2D run. In the plane zeta = s t, theta = theta z and phi = 0 exactly,
     so the two laws are one energy; they differ in rounding only (the 2D kernel's small-angle
-    series against atan2). Positions to 1e-9 R, velocities and spins to 1e-9 of their scales,
-    the break in the same mode with the same energy (1e-8) and nothing in torsion."""
+    series against atan2). Measured 1e-14 of the scales after 3000 steps; tolerances: positions
+    1e-12 R, velocities and spins 1e-12 of their scales, the break in the same mode (shear) with
+    the same energy (1e-10), nothing in torsion."""
     from grainsim.config import load_config
     from grainsim.scenes import SCENES
 
@@ -339,12 +340,12 @@ def test_planar_3d_pair_is_the_2d_pair():
     two, three = sims[2].state, sims[3].state
     books2, books3 = sims[2].books(), sims[3].books()
     broken = {k: v for k, v in books2["counts"].items() if v}
-    assert sum(broken.values()) == 1 and "necks_broken_stretching" not in broken  # a shear or bending break
+    assert broken == {"necks_broken_sliding": 1}
     assert {k: v for k, v in books3["counts"].items() if v} == broken
-    assert np.abs(three.pos[:, :2] - two.pos).max() < 1e-9 * R0
+    assert np.abs(three.pos[:, :2] - two.pos).max() < 1e-12 * R0
     assert np.abs(three.pos[:, 2]).max() == 0.0
-    assert np.abs(three.vel[:, :2] - two.vel).max() < 1e-9 * 5.0
-    assert np.abs(three.omega[:, 2] - two.omega).max() < 1e-9 * 8e8
+    assert np.abs(three.vel[:, :2] - two.vel).max() < 1e-12 * 5.0
+    assert np.abs(three.omega[:, 2] - two.omega).max() < 1e-12 * 8e8
     for channel, value in books2["dissipated"].items():
-        assert books3["dissipated"][channel] == pytest.approx(value, rel=1e-8, abs=1e-9 * books2["total"])
+        assert books3["dissipated"][channel] == pytest.approx(value, rel=1e-10, abs=1e-12 * books2["total"])
     assert books3["dissipated"]["break_sintered_twisting"] == 0.0
