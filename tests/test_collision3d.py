@@ -10,7 +10,7 @@ import grainsim
 from grainsim.errors import ConfigError
 from grainsim.api import prepare
 from grainsim.scenes import scene_models
-from grainsim.testing import momenta
+from grainsim.testing import momenta, run_with_momenta
 
 CONFIG = Path(__file__).parent.parent / "configs" / "3d" / "bcca_nonsintered.yaml"
 R = 0.1e-6
@@ -29,12 +29,7 @@ def config():
 @pytest.fixture(scope="module")
 def collided(config):
     """(initial state's momenta, scales, the result of the run)."""
-    sim, _ = prepare(config)
-    s = sim.state
-    p0, l0 = momenta(s)
-    pscale = float(np.sum(s.mass * np.linalg.norm(s.vel, axis=1)))
-    lscale = float(np.sum(s.mass * np.linalg.norm(s.pos, axis=1) * np.linalg.norm(s.vel, axis=1)))
-    return p0, l0, pscale, lscale, grainsim.run(config)
+    return run_with_momenta(config)
 
 
 def test_aggregates_start_3d_turned_and_at_rest(config):

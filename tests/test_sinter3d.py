@@ -8,7 +8,7 @@ import pytest
 
 import grainsim
 from grainsim.api import prepare
-from grainsim.testing import momenta
+from grainsim.testing import momenta, run_with_momenta
 from grainsim_sinter import geometry
 
 CONFIG = Path(__file__).parent.parent / "configs" / "3d" / "bcca_beta07.yaml"
@@ -29,12 +29,7 @@ def config():
 @pytest.fixture(scope="module")
 def collided(config):
     """(initial momenta and their scales, the run's result)."""
-    sim, _ = prepare(config)
-    s = sim.state
-    p0, l0 = momenta(s)
-    pscale = float(np.sum(s.mass * np.linalg.norm(s.vel, axis=1)))
-    lscale = float(np.sum(s.mass * np.linalg.norm(s.pos, axis=1) * np.linalg.norm(s.vel, axis=1)))
-    return p0, l0, pscale, lscale, grainsim.run(config)
+    return run_with_momenta(config)
 
 
 def test_the_config_loads_with_its_promised_keys():

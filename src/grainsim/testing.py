@@ -27,3 +27,54 @@ def momenta(state):
         return p, float(np.sum(orbital) + np.sum(state.inertia * state.omega))
     orbital = state.mass[:, None] * np.cross(state.pos, state.vel)
     return p, orbital.sum(axis=0) + (state.inertia[:, None] * state.omega).sum(axis=0)
+
+
+def rotation_matrix(axis, angle):
+    """The 3 x 3 matrix of the turn by ``angle`` (rad) about ``axis`` (any length; Rodrigues)."""
+    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+def floats(v) -> tuple:
+    """A vector as the tuple of Python floats the jitted 3D laws take."""
+    return tuple(float(x) for x in v)
+
+
+def run_with_momenta(config):
+    """(p0, l0, pscale, lscale, result): the linear and angular momentum of the config's initial
+    state (:func:`momenta`), their scales (sum of m |v| and of m |r| |v|), and the result of
+    running the config, for conservation checks of a whole run."""
+    import grainsim
+    from grainsim.api import prepare
+
+    sim, _ = prepare(config)
+    s = sim.state
+    p0, l0 = momenta(s)
+    pscale = float(np.sum(s.mass * np.linalg.norm(s.vel, axis=1)))
+    lscale = float(np.sum(s.mass * np.linalg.norm(s.pos, axis=1) * np.linalg.norm(s.vel, axis=1)))
+    return p0, l0, pscale, lscale, grainsim.run(config)
+
+
+def minus_gradients(pair, h: float, a: float):
+    """(force on grain i, torque on i, torque on j) as central differences of ``pair.energy()``
+    with steps ``h`` (m) in the position ``pair.x[0]`` and ``a`` (rad) in the turns of the
+    rotation matrices ``pair.rot[0]``, ``pair.rot[1]`` about the world axes, for checks that a
+    3D law's force and torques are minus the gradient of its energy; ``pair`` is left as it was."""
+    eye = np.eye(3)
+    x0, rot0 = pair.x[0], list(pair.rot)
+
+    def energy(g, d, step):
+        # Grain i moved along axis d (g None), or grain g turned about it.
+        if g is None:
+            pair.x[0] = x0 + step * eye[d]
+        else:
+            pair.rot[g] = rotation_matrix(eye[d], step) @ rot0[g]
+        value = pair.energy()
+        pair.x[0], pair.rot[:] = x0, rot0
+        return value
+
+    def minus(g, step):
+        return -np.array([(energy(g, d, step) - energy(g, d, -step)) / (2 * step) for d in range(3)])
+
+    return minus(None, h), minus(0, a), minus(1, a)

@@ -12,6 +12,9 @@ import pytest
 
 from grainsim.material import Material
 from grainsim.testing import approx
+from grainsim.testing import floats as tup
+from grainsim.testing import minus_gradients
+from grainsim.testing import rotation_matrix as turn
 from grainsim_jkr import law, law3d
 from grainsim_jkr.model import THREE_D, JKRParams, jkr_constants, twisting_stiffness
 
@@ -29,17 +32,6 @@ def contact(r1=R, r2=R, dist=None, xi_c=XI_C):
     d0 = (9 * math.pi * MAT.gamma * rstar**2 / MAT.E_star) ** (2 / 3) / (3 * rstar)
     law3d.init(md, cs, 0, r1, r2, r1 + r2 - d0 if dist is None else dist, 0)
     return md, cs
-
-
-def turn(axis, angle):
-    """The rotation matrix of ``angle`` about the unit ``axis``."""
-    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
-
-
-def tup(v):
-    return tuple(float(x) for x in v)
 
 
 class Pair:
@@ -83,28 +75,9 @@ def test_forces_and_torques_are_minus_the_energy_gradient(seed):
     f, m1, m2, cut, *_, broken = pair.force()
     assert not cut and not broken
     h = 1e-4 * C["delta_0"]
-    grad_x = []
-    for d in range(3):
-        e = np.eye(3)[d]
-        pair.x[0] = pair.x[0] + h * e
-        up = pair.energy()
-        pair.x[0] = pair.x[0] - 2 * h * e
-        down = pair.energy()
-        pair.x[0] = pair.x[0] + h * e
-        grad_x.append((up - down) / (2 * h))
-    assert np.allclose(-np.array(grad_x), f, rtol=0, atol=1e-5 * np.abs(f).max())
-    a = 1e-6
-    for g, torque in ((0, m1), (1, m2)):
-        grad = []
-        start = pair.rot[g]
-        for d in range(3):
-            pair.rot[g] = turn(np.eye(3)[d], a) @ start
-            up = pair.energy()
-            pair.rot[g] = turn(np.eye(3)[d], -a) @ start
-            down = pair.energy()
-            grad.append((up - down) / (2 * a))
-        pair.rot[g] = start
-        assert np.allclose(-np.array(grad), torque, rtol=0, atol=1e-5 * np.abs(torque).max())
+    force, torque1, torque2 = minus_gradients(pair, h, 1e-6)
+    for exact, difference in ((f, force), (m1, torque1), (m2, torque2)):
+        assert np.allclose(difference, exact, rtol=0, atol=1e-5 * np.abs(exact).max())
 
 
 @pytest.mark.parametrize("seed", range(3))

@@ -13,21 +13,17 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from grainsim.material import Material
 from grainsim.simulation import Scene, Simulation
 from grainsim.testing import approx, momenta
+from grainsim.testing import floats as tup
+from grainsim.testing import minus_gradients
+from grainsim.testing import rotation_matrix as turn
 from grainsim_jkr.model import MODEL as JKR
 from grainsim_jkr.model import JKRParams
-from grainsim_sinter import geometry, law, law3d
-from grainsim_sinter.model import MODEL, SinterParams, pack, sinter_constants, twisting_stiffness
+from grainsim_sinter import law, law3d
+from grainsim_sinter.model import MODEL, SinterParams, pack, twisting_stiffness
+from grainsim_sinter.tests.test_law import C, E_NECK, L_REST, MAT, PARAMS, R0, RP  # the 2D tests' neck
 
-MAT = Material()
-R0 = 0.1e-6
-PARAMS = SinterParams()
-C = sinter_constants(PARAMS, MAT, R0)
-RP = C["R_shrunk"]
-L_REST = 2.0 * R0
-E_NECK = math.pi * (PARAMS.beta * R0) ** 2 * MAT.gamma
 RECORD = MODEL.in_dimensions(3)
 K_TW = twisting_stiffness(PARAMS, MAT, R0)
 PHI_C = math.sqrt(2.0 * E_NECK / K_TW)
@@ -41,17 +37,6 @@ def new_neck(ri=RP, rj=RP, params=PARAMS):
     cs = np.zeros((len(RECORD.slots), 1))
     law3d.init(md, cs, 0, ri, rj, L_REST, 0)
     return md, cs
-
-
-def turn(axis, angle):
-    """The rotation matrix of ``angle`` about ``axis``."""
-    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
-
-
-def tup(v):
-    return tuple(float(x) for x in v)
 
 
 class Pair:
@@ -134,27 +119,9 @@ def test_forces_and_torques_are_minus_the_energy_gradient(seed, lever):
     f, m1, m2, cut, *_, broken = pair.force()
     assert not cut and not broken
     h = 1e-3 * C["u_ss_c"]
-    grad = []
-    for d in range(3):
-        pair.x[0] = pair.x[0] + h * np.eye(3)[d]
-        up = pair.energy()
-        pair.x[0] = pair.x[0] - 2 * h * np.eye(3)[d]
-        down = pair.energy()
-        pair.x[0] = pair.x[0] + h * np.eye(3)[d]
-        grad.append((up - down) / (2 * h))
-    assert np.allclose(-np.array(grad), f, rtol=0, atol=1e-6 * np.abs(f).max())
-    a = 1e-6
-    for g, torque in ((0, m1), (1, m2)):
-        start = pair.rot[g]
-        grad = []
-        for d in range(3):
-            pair.rot[g] = turn(np.eye(3)[d], a) @ start
-            up = pair.energy()
-            pair.rot[g] = turn(np.eye(3)[d], -a) @ start
-            down = pair.energy()
-            grad.append((up - down) / (2 * a))
-        pair.rot[g] = start
-        assert np.allclose(-np.array(grad), torque, rtol=0, atol=1e-6 * np.abs(torque).max())
+    force, torque1, torque2 = minus_gradients(pair, h, 1e-6)
+    for exact, difference in ((f, force), (m1, torque1), (m2, torque2)):
+        assert np.allclose(difference, exact, rtol=0, atol=1e-6 * np.abs(exact).max())
 
 
 @pytest.mark.parametrize("seed", range(4))
