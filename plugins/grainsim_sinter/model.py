@@ -167,6 +167,7 @@ def compiled_functions(params: SinterParams, models, touch: int) -> dict[str, st
     ``mid_plane`` runs the code it had before the choice existed)."""
     return dict(RADIUS_LEVER_FUNCTIONS) if params.shear_lever == "radius" else {}
 
+
 def twisting_stiffness(params: SinterParams, material, radius: float) -> float:
     """k_tw = pi a^4 G / (2 d) = k_st a^2 / 2 (N m / rad): the torsion of the neck disk (polar
     moment pi a^4 / 2, thickness d of the 2D springs), the 3D law's spring (grainsim_sinter.law3d)."""

@@ -231,6 +231,21 @@ def test_shear_lever_radius_is_the_3d_law_with_the_radii():
         assert e[law.E_SLIDING] == approx(0.5 * C["k_st"] * (factor * 1e-10 * L_REST / dist) ** 2, rel=1e-9)
 
 
+def test_a_3d_scene_compiles_the_lever_it_names():
+    """``shear_lever`` in a 3D config: the kernel's records name the 3D laws of that lever."""
+    from grainsim.config import load_config
+    from grainsim.contact import kernel_models
+    from grainsim.scenes import scene_models
+
+    for lever, suffix in (("mid_plane", ""), ("radius", "_radius")):
+        config = load_config({"scene": "pair", "pair": {"dimensions": 3}, "sinter": {"shear_lever": lever}})
+        models, touch, bond = scene_models(config)
+        record = kernel_models(models, touch)[bond]
+        assert record.functions["force"] == f"grainsim_sinter.law3d:force{suffix}"
+        assert record.functions["energy"] == f"grainsim_sinter.law3d:energy{suffix}"
+        assert record.functions["init"] == "grainsim_sinter.law3d:init"
+
+
 # --- through the 3D kernel ----------------------------------------------------------------
 
 
