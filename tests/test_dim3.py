@@ -9,11 +9,12 @@ import math
 import numpy as np
 import pytest
 
-from grainsim import api
+from grainsim import api, hookimpl
 from grainsim.config import load_config
 from grainsim.configtools import ConfigError
 from grainsim.errors import ResumeError
 from grainsim.material import Material
+from grainsim.registry import Registry, plugin_manager
 from grainsim.scenes import SCENES, place_pair
 from grainsim.simulation import Scene, Simulation
 from grainsim.testing import momenta
@@ -263,9 +264,7 @@ def test_3d_checkpoint_with_2d_pointers_is_refused(tmp_path):
 @pytest.mark.parametrize("extra, key, message", [
     ({"contacts": {"models": {"rough": {"damping_time": 1e-12}}}}, "contacts.models.rough.damping_time",
      "only its default"),
-    ({"sinter": {"beta": 0.5}}, "sinter", "2D only"),
     ({"contacts": {"models": {"jkr": {"snap_in": "dissipated"}}}}, "snap_in", "only its default"),
-    ({"observers": ["necks"]}, "observers.necks", "2D only"),
     ({"grains": {"inertia": "disk"}}, "grains.inertia", "2D grain"),
     ({"pair": {"dimensions": 4}}, "pair.dimensions", "one of 2, 3"),
 ])
@@ -284,3 +283,38 @@ def test_dimensions_2_is_the_config_of_before():
     spelled = load_config({"scene": "pair", "pair": {"dimensions": 2}})
     assert plain.digest() == spelled.digest()
     assert load_config({"scene": "pair", "pair": {"dimensions": 3}}).digest() != plain.digest()
+
+
+class _FlatPlugin:
+    """A third-party plugin whose contact model and observer exist in 2D only."""
+
+    @hookimpl
+    def grainsim_contact_models(self):
+        import attrs
+
+        return [attrs.evolve(JKR, name="flat", three_d=None)]
+
+    @hookimpl
+    def grainsim_observers(self):
+        from grainsim.observers import NoParams, ObserverSpec
+        from grainsim.observers.necks import ContactCountObserver
+
+        return [ObserverSpec("flatcount", NoParams, ContactCountObserver, "a 2D-only observer")]
+
+
+@pytest.mark.parametrize("extra, key, message", [
+    ({"contacts": {"touch": "flat", "models": {"flat": {}}}}, "contacts.models.flat", "has no 3D law"),
+    ({"observers": ["flatcount"]}, "observers.flatcount", "2D only"),
+])
+def test_3d_configs_refuse_a_plugin_that_is_2d_only(monkeypatch, extra, key, message):
+    import grainsim.config
+    import grainsim.registry
+    import grainsim.scenes
+
+    plugins = Registry(plugin_manager([_FlatPlugin()]))
+    for module in (grainsim.config, grainsim.registry, grainsim.scenes):
+        monkeypatch.setattr(module, "registry", lambda: plugins)
+    load_config({"scene": "pair", **extra})  # the plugin runs in 2D
+    with pytest.raises(ConfigError, match=message) as info:
+        load_config({"scene": "pair", "pair": {"dimensions": 3}, **extra})
+    assert key in str(info.value)

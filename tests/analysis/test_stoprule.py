@@ -154,3 +154,22 @@ def test_proof_stop_agrees_with_the_run_to_max_time():
         for key in ("fragments", "fragment_grains", "sticking_efficiency", "outcome"):
             assert stopped[key] == full[key], (seed, key)
     assert stopped_early >= 1
+
+
+def test_3d_fragments_get_no_per_grain_contact_cap():
+    """A lone 20-grain chain, at rest: its free energy is the formation energy of the contacts
+    it could still make, (C_max - 19) E_form. C_max = 3n = 60 in 2D, n(n-1)/2 = 190 in 3D
+    (docs/physics.md, "Stop rule"), so a break energy of 100 E_form proves the 2D chain final
+    (1.1 x 41 = 45 E_form) and not the 3D one (1.1 x 171 = 188), which 200 E_form does."""
+    n, e_form = 20, BOUNDS.formation_energy
+    chain = [[2.0 * k, 0.0] for k in range(n)]
+    pairs = [[k, k + 1] for k in range(n - 1)]
+
+    def proven(dimensions, strength):
+        g = grains(chain, np.zeros((n, 2)))
+        if dimensions == 3:
+            g = {**g, "pos": np.column_stack([g["pos"], np.zeros(n)]), "vel": np.zeros((n, 3)),
+                 "omega": np.zeros((n, 3))}
+        return verdict(g, pairs, bounds=EnergyBounds(np.array([strength * e_form]), e_form))
+
+    assert proven(2, 100.0) and not proven(3, 100.0) and proven(3, 200.0)

@@ -20,8 +20,10 @@ The argument (docs/physics.md, "Stop rule"), for each fragment f in free flight:
   So the fragment's free energy (internal kinetic energy plus stored energy
   above the ground states) can never exceed
   F_f = K_int + E_stored + (C_max - C_f) formation_energy,
-  with C_f its contacts now and C_max = min(n(n-1)/2, 3n) the most an
-  n-grain fragment can have (at most six neighbours per grain in 2D).
+  with C_f its contacts now and C_max the most an n-grain fragment can have:
+  min(n(n-1)/2, 3n) in 2D (at most six neighbours per grain), n(n-1)/2 in 3D
+  (twelve equal spheres can touch one, but shrunk grains with necks at 2 R0
+  can have more: no per-grain cap is assumed).
 * **No split.** A contact can break only while it holds its break energy, so
   f cannot lose a contact while F_f < min over its contacts of the break energy.
 * **No meeting.** Each grain's speed about the fragment's centre of mass is
@@ -102,7 +104,9 @@ def proven_final(grains: dict, pairs, contact_models, bounds: EnergyBounds, stor
     members = np.bincount(labels, minlength=n_fragments)
     contact_fragment = labels[pairs[:, 0]]
     contacts = np.bincount(contact_fragment, minlength=n_fragments)
-    most = np.minimum(members * (members - 1) // 2, 3 * members)
+    most = members * (members - 1) // 2
+    if pos.shape[1] == 2:
+        most = np.minimum(most, 3 * members)
     free = (np.bincount(labels, internal, minlength=n_fragments) + stored_energy
             + (most - contacts) * bounds.formation_energy + abs(energy_error)) * SAFETY
     weakest = np.full(n_fragments, np.inf)
