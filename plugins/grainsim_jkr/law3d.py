@@ -90,17 +90,18 @@ def init(md, cs, k, ri, rj, dist, tag):
 
 @jit
 def displacements(rstar, ri, rj, nc, n1, n2, t1, t2):
-    """(xi, v, zeta, phi) of the module docstring."""
+    """(xi, v, zeta, twist) of the module docstring, twist = (phi, S, C)
+    (grainsim.pointers3.twist_angle)."""
     xi = scale(rstar, add(n1, n2))
     v, zeta = sliding_displacement(ri, rj, nc, n1, n2)
-    phi, _, _ = twist_angle(nc, t1, t2)
-    return xi, v, zeta, phi
+    return xi, v, zeta, twist_angle(nc, t1, t2)
 
 
 @jit
 def spring_energies(cs, k, ri, rj, nc, n1, n2, t1, t2):
     """(rolling, sliding, twisting) stored energies of contact k."""
-    xi, _, zeta, phi = displacements(cs[RSTAR, k], ri, rj, nc, n1, n2, t1, t2)
+    xi, _, zeta, twist = displacements(cs[RSTAR, k], ri, rj, nc, n1, n2, t1, t2)
+    phi = twist[0]
     return 0.5 * cs[KR, k] * dot(xi, xi), 0.5 * cs[KT, k] * dot(zeta, zeta), 0.5 * cs[KTW, k] * phi * phi
 
 
@@ -130,15 +131,15 @@ def common_turn(ri, rj, nc, n1, n2, zeta):
 
 
 @jit
-def spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
+def spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, twist):
     """(f, m1, m2): the force on grain i and the torques of the rolling, sliding and twisting
-    springs, minus the gradient of their energy (module docstring)."""
+    springs, minus the gradient of their energy (module docstring); v, zeta and twist are
+    these pointers' (:func:`displacements`)."""
     rstar = cs[RSTAR, k]
-    _, v, zeta, _ = displacements(rstar, ri, rj, nc, n1, n2, t1, t2)
     kr = cs[KR, k] * rstar * rstar
     roll = scale(kr, cross(n1, n2))
     f, m1, m2 = sliding_force(cs[KT, k], ri, rj, dist, nc, n1, n2, v, zeta)
-    ft, mt1, mt2 = twisting_force(cs[KTW, k], dist, nc, t1, t2)
+    ft, mt1, mt2 = twisting_force(cs[KTW, k], dist, nc, t1, t2, twist)
     return add(f, ft), add(sub(m1, roll), mt1), add(add(m2, roll), mt2)
 
 
@@ -160,7 +161,8 @@ def force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
     xi_c = md[0][P_XI_C]
     u_c = cs[UTC, k]
     cut = 0
-    xi, v, zeta, phi = displacements(rstar, ri, rj, nc, n1, n2, t1, t2)
+    # The displacements once, computed again after a cut only for the pointers it turned.
+    xi, v, zeta, twist = displacements(rstar, ri, rj, nc, n1, n2, t1, t2)
     rolling = norm(xi)
     if rolling > xi_c:
         n1, n2 = rolling_cut(rstar, xi_c, ri, rj, nc, n1, n2)
@@ -171,12 +173,16 @@ def force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
         n1, n2 = common_turn(ri, rj, nc, n1, n2, scale(u_c / sliding, zeta))
         led[L_SLIDE] += cs[KT, k] * u_c * (sliding - u_c)
         cut = 1
+    if cut:
+        v, zeta = sliding_displacement(ri, rj, nc, n1, n2)
+    phi = twist[0]
     if abs(phi) > PHI_C:
         turn = phi - math.copysign(PHI_C, phi)
         t1 = turn_about(t1, nc, math.cos(turn), math.sin(turn))
         led[L_TWIST] += cs[KTW, k] * PHI_C * (abs(phi) - PHI_C)
         cut = 1
-    f, m1, m2 = spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2)
+        twist = twist_angle(nc, t1, t2)
+    f, m1, m2 = spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, twist)
     return combine(1.0, f, fn, nc), m1, m2, cut, n1, n2, t1, t2, 0
 
 

@@ -75,12 +75,12 @@ def bend_vector(n1, n2):
 
 @jit
 def displacements(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever):
-    """(u, v, zeta, theta_b, theta, phi) of neck k (module docstring)."""
+    """(u, v, zeta, theta_b, theta, twist) of neck k (module docstring), twist = (phi, S, C)
+    (grainsim.pointers3.twist_angle)."""
     h1, h2 = levers(cs, k, ri, rj, radius_lever)
     v, zeta = sliding_displacement(h1, h2, nc, n1, n2)
     theta_b, theta = bend_vector(n1, n2)
-    phi, _, _ = twist_angle(nc, t1, t2)
-    return dist - cs[L0, k], v, zeta, theta_b, theta, phi
+    return dist - cs[L0, k], v, zeta, theta_b, theta, twist_angle(nc, t1, t2)
 
 
 @jit
@@ -123,15 +123,15 @@ def force_radius(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
 @jit
 def neck_force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever):
     """:func:`force` for either lever (grainsim_sinter.law.levers)."""
-    u, v, zeta, theta_b, theta, phi = displacements(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever)
-    e_ss, e_st, e_sr, e_tw = mode_energies(cs, k, u, zeta, theta_b, phi)
+    u, v, zeta, theta_b, theta, twist = displacements(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever)
+    e_ss, e_st, e_sr, e_tw = mode_energies(cs, k, u, zeta, theta_b, twist[0])
     e_neck = cs[ENECK, k]
     if e_ss >= e_neck or e_st >= e_neck or e_sr >= e_neck or e_tw >= e_neck:
         book_break(md[1], e_ss, e_st, e_sr, e_tw)
         return ZERO, ZERO, ZERO, 0, n1, n2, t1, t2, 1
     h1, h2 = levers(cs, k, ri, rj, radius_lever)
     f, m1, m2 = sliding_force(cs[KST, k], h1, h2, dist, nc, n1, n2, v, zeta)
-    ft, mt1, mt2 = twisting_force(cs[KTW, k], dist, nc, t1, t2)
+    ft, mt1, mt2 = twisting_force(cs[KTW, k], dist, nc, t1, t2, twist)
     bend = scale(cs[KSR, k], theta)
     f = combine(1.0, add(f, ft), -cs[KSS, k] * u, nc)
     return f, add(add(m1, mt1), bend), sub(add(m2, mt2), bend), 0, n1, n2, t1, t2, 0
@@ -152,8 +152,8 @@ def energy_radius(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
 @jit
 def neck_energy(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever):
     """:func:`energy` for either lever."""
-    u, _, zeta, theta_b, _, phi = displacements(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever)
-    e_ss, e_st, e_sr, e_tw = mode_energies(cs, k, u, zeta, theta_b, phi)
+    u, _, zeta, theta_b, _, twist = displacements(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever)
+    e_ss, e_st, e_sr, e_tw = mode_energies(cs, k, u, zeta, theta_b, twist[0])
     out = md[2]
     out[E_STRETCHING] += e_ss
     out[E_SLIDING] += e_st

@@ -25,10 +25,12 @@ def twist_angle(nc, t1, t2):
 
 
 @jit
-def twisting_force(ktw, dist, nc, t1, t2):
-    """(f, m1, m2): the force on grain i and the torques on i and j of U = 1/2 ktw phi^2
-    (:func:`twist_angle`), its exact gradient: dU = ktw phi (C dS - S dC) / (S^2 + C^2)."""
-    phi, s, c = twist_angle(nc, t1, t2)
+def twisting_force(ktw, dist, nc, t1, t2, twist):
+    """(f, m1, m2): the force on grain i and the torques on i and j of U = 1/2 ktw phi^2, its
+    exact gradient: dU = ktw phi (C dS - S dC) / (S^2 + C^2), with ``twist`` = (phi, S, C) of
+    these pointers (:func:`twist_angle`; the caller has it already: atan2 is the costliest
+    operation of a 3D contact)."""
+    phi, s, c = twist
     w = ktw * phi / (s * s + c * c)
     g1 = combine(w * c, cross(t2, nc), -w * s, perpendicular(t2, nc))
     g2 = combine(w * c, cross(nc, t1), -w * s, perpendicular(t1, nc))
