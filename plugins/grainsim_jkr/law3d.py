@@ -88,7 +88,7 @@ def init(md, cs, k, ri, rj, dist, tag):
     form(md, cs, k, ri, rj, dist, ri * rj / (ri + rj))
 
 
-@jit
+@jit(inline="always")
 def displacements(rstar, ri, rj, nc, n1, n2, t1, t2):
     """(xi, v, zeta, twist) of the module docstring, twist = (phi, S, C)
     (grainsim.pointers3.twist_angle)."""
@@ -130,7 +130,7 @@ def common_turn(ri, rj, nc, n1, n2, zeta):
     return turn_towards(n1, v, target), turn_towards(n2, v, target)
 
 
-@jit
+@jit(inline="always")
 def spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, twist):
     """(f, m1, m2): the force on grain i and the torques of the rolling, sliding and twisting
     springs, minus the gradient of their energy (module docstring); v, zeta and twist are

@@ -63,7 +63,7 @@ def init(md, cs, k, ri, rj, dist, tag):
     cs[KTW, k] = 0.5 * a * a * cs[KST, k]
 
 
-@jit
+@jit(inline="always")
 def bend_vector(n1, n2):
     """(theta_b, theta): the bending angle from n1 to -n2 in [0, pi] and the rotation vector
     theta_b e, e = (n2 x n1) / |n2 x n1| (the zero vector when n1 = -n2)."""
@@ -73,7 +73,7 @@ def bend_vector(n1, n2):
     return theta, scale(theta / s if s > 0.0 else 1.0, axis)
 
 
-@jit
+@jit(inline="always")
 def displacements(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever):
     """(u, v, zeta, theta_b, theta, twist) of neck k (module docstring), twist = (phi, S, C)
     (grainsim.pointers3.twist_angle)."""

@@ -15,7 +15,7 @@ from grainsim.jit import jit
 from grainsim.vectors3 import combine, cross, dot, perpendicular, scale
 
 
-@jit
+@jit(inline="always")
 def twist_angle(nc, t1, t2):
     """(phi, S, C): the angle about nc from t1 to t2 in the plane perpendicular to nc,
     phi = atan2(S, C), S = nc . (t1 x t2), C = t1 . t2 - (t1 . nc)(t2 . nc)."""
@@ -24,7 +24,7 @@ def twist_angle(nc, t1, t2):
     return math.atan2(s, c), s, c
 
 
-@jit
+@jit(inline="always")
 def twisting_force(ktw, dist, nc, t1, t2, twist):
     """(f, m1, m2): the force on grain i and the torques on i and j of U = 1/2 ktw phi^2, its
     exact gradient: dU = ktw phi (C dS - S dC) / (S^2 + C^2), with ``twist`` = (phi, S, C) of
@@ -38,7 +38,7 @@ def twisting_force(ktw, dist, nc, t1, t2, twist):
     return scale(-1.0 / dist, perpendicular(gn, nc)), scale(-1.0, cross(t1, g1)), scale(-1.0, cross(t2, g2))
 
 
-@jit
+@jit(inline="always")
 def sliding_displacement(h1, h2, nc, n1, n2):
     """(v, zeta): v = h1 n1 - h2 n2 and the sliding displacement zeta, its part perpendicular
     to nc. The lever arms h are the radii for a contact on the spheres (JKR), the neck's
@@ -47,7 +47,7 @@ def sliding_displacement(h1, h2, nc, n1, n2):
     return v, perpendicular(v, nc)
 
 
-@jit
+@jit(inline="always")
 def sliding_force(ks, h1, h2, dist, nc, n1, n2, v, zeta):
     """(f, m1, m2) of U = 1/2 ks |zeta|^2 (:func:`sliding_displacement`), its exact gradient:
     dU/dn1 = ks h1 zeta, dU/dn2 = -ks h2 zeta, dU/dnc = -ks (v . nc) zeta."""

@@ -1,8 +1,11 @@
 """Jitted 3-vector and quaternion arithmetic on tuples of floats, for the 3D kernel and laws.
 
 Vectors are ``(x, y, z)`` tuples, quaternions ``(w, x, y, z)``: numba keeps
-them in registers, so a law written with these helpers compiles to the same
-code as one written out by components.
+them in registers. The small helpers of the laws' hot path are ``inline="always"``
+(numba inlines them in its own IR): as out-of-line calls, the tuple passing cost
+more than their arithmetic (docs/performance.md, "The 3D collision against
+LAMMPS"). The spring cuts' turns (:func:`turn_about`, :func:`turn_towards`) run
+rarely and stay calls.
 """
 
 import math
@@ -10,38 +13,38 @@ import math
 from grainsim.jit import jit
 
 
-@jit
+@jit(inline="always")
 def dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@jit
+@jit(inline="always")
 def cross(a, b):
     return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
 
 
-@jit
+@jit(inline="always")
 def add(a, b):
     return a[0] + b[0], a[1] + b[1], a[2] + b[2]
 
 
-@jit
+@jit(inline="always")
 def sub(a, b):
     return a[0] - b[0], a[1] - b[1], a[2] - b[2]
 
 
-@jit
+@jit(inline="always")
 def scale(c, a):
     return c * a[0], c * a[1], c * a[2]
 
 
-@jit
+@jit(inline="always")
 def combine(ca, a, cb, b):
     """ca a + cb b."""
     return ca * a[0] + cb * b[0], ca * a[1] + cb * b[1], ca * a[2] + cb * b[2]
 
 
-@jit
+@jit(inline="always")
 def norm(a):
     return math.sqrt(dot(a, a))
 
@@ -52,7 +55,7 @@ def unit(a):
     return scale(1.0 / norm(a), a)
 
 
-@jit
+@jit(inline="always")
 def perpendicular(a, n):
     """The part of a perpendicular to the unit vector n."""
     return combine(1.0, a, -dot(a, n), n)
