@@ -205,14 +205,14 @@ def test_cuts_land_exactly(seed):
     pair = Pair(rng, r2=R * rng.uniform(0.5, 2.0), tilt=0.05, twist=0.1)
     dist, nc, n1, n2, t1, t2 = pair.geometry()
     rstar = pair.cs[law.RSTAR, 0]
-    xi, v, zeta, phi = law3d.displacements(rstar, *pair.r, nc, n1, n2, t1, t2)
+    xi, v, zeta, (phi, _, _) = law3d.displacements(rstar, *pair.r, nc, n1, n2, t1, t2)
     u_c = pair.cs[law.UTC, 0]
     assert np.linalg.norm(xi) > XI_C and np.linalg.norm(zeta) > u_c and abs(phi) > law3d.PHI_C
     out = pair.force()
     m1, m2, s1, s2 = out[4:8]
     for p in out[4:8]:
         assert abs(np.linalg.norm(p) - 1.0) < 1e-12
-    xi2, _, zeta2, phi2 = law3d.displacements(rstar, *pair.r, nc, m1, m2, s1, s2)
+    xi2, _, zeta2, (phi2, _, _) = law3d.displacements(rstar, *pair.r, nc, m1, m2, s1, s2)
     assert np.linalg.norm(xi2) == approx(XI_C, rel=1e-9)
     assert np.linalg.norm(zeta2) == approx(u_c, rel=1e-9)
     assert abs(phi2) == approx(law3d.PHI_C, rel=1e-9)
