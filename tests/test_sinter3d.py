@@ -1,5 +1,7 @@
 """A sintered 3D collision through the config path (issue 15): configs/3d/bcca_beta07.yaml shrunk
-to 2 x 16 grains, fast enough to break necks within a short run."""
+to 2 x 16 grains, fast enough to break necks within a short run; and the same collision with the
+rough neck, configs/3d/bcca_rough_beta07.yaml, where contacts on the broken necks' caps are
+claimed by the rough contact."""
 
 from pathlib import Path
 
@@ -7,8 +9,10 @@ import numpy as np
 import pytest
 
 import grainsim
-from grainsim.api import prepare
+from grainsim.api import max_steps, prepare
 from grainsim.testing import momenta, run_with_momenta
+from grainsim.timestep import time_unit
+from grainsim_jkr import law as jkr_law
 from grainsim_sinter import geometry
 
 CONFIG = Path(__file__).parent.parent / "configs" / "3d" / "bcca_beta07.yaml"
@@ -81,3 +85,59 @@ def test_necks_break_momenta_hold_and_books_close(collided):
     assert s["max_energy_balance_error"] < 5e-3
     assert s["outcome"] in ("sticking", "bouncing", "fragmentation")
     assert sum(s["fragment_grains"]) == 32
+
+
+
+# --- the rough neck in the same collision: configs/3d/bcca_rough_beta07.yaml ------------------
+
+ROUGH_CONFIG = CONFIG.parent / "bcca_rough_beta07.yaml"
+SAMPLE_STEPS = 20
+"""Steps between looks at the contacts. A rough contact here forms at tens of m/s and adheres
+weakly (F_c through f R'): it lasts a few hundred steps, so the summary's end-of-run
+``contacts_by_model`` rarely holds one, and no count of claims is kept; the run is sampled."""
+
+
+@pytest.fixture(scope="module")
+def rough_collided():
+    """The rough config at the sintered test's 2 x 16 grains, 50 m/s, 1 R off-axis and 15 T_n, built
+    by the config path (prepare: the same scene and time step as grainsim.run) and stepped in
+    samples: (sim, initial momenta, their scales, samples holding a rough contact, the adhesive
+    R* of the rough contacts seen)."""
+    config = grainsim.load_config(ROUGH_CONFIG, overrides=SMALL)
+    sim, _ = prepare(config)
+    s = sim.state
+    start = momenta(s)
+    pscale = float(np.sum(s.mass * np.linalg.norm(s.vel, axis=1)))
+    lscale = float(np.sum(s.mass * np.linalg.norm(s.pos, axis=1) * np.linalg.norm(s.vel, axis=1)))
+    rough = sim.scene.model_id("rough")
+    held, rstars = 0, set()
+    total = max_steps(config, sim.dt, time_unit(config.material, config.grains.radius))
+    while s.steps < total:
+        sim.advance(min(SAMPLE_STEPS, total - s.steps))
+        claimed = np.flatnonzero(sim.contact_models() == rough)
+        held += len(claimed) > 0
+        rstars.update(float(x) for x in s.cstate[jkr_law.RSTAR_ADH, claimed])
+    return sim, start, (pscale, lscale), held, rstars
+
+
+def test_rough_contacts_claimed_after_neck_breaks(rough_collided):
+    """Necks break and leave caps (two per neck); rough contacts form on them (claimed: the config's
+    only way to a rough contact), each with a rough adhesive radius, f R' / (1 + f) on one side or
+    f R' / 2 on both (1e-12; JKR's would be R' / 2, 10 times larger); momenta hold to 1e-12 of
+    their scales through breaks and claims; the books close to 5e-3 (brittle breaks are O(dt)
+    events, as in the sintered test above)."""
+    sim, (p0, l0), (pscale, lscale), held, rstars = rough_collided
+    counts = sim.books()["counts"]
+    broken = sum(counts[f"necks_broken_{mode}"] for mode in ("rolling", "sliding", "stretching", "twisting"))
+    assert broken > 0 and counts["rough_sites"] == 2 * broken and counts["rough_sites_dropped"] == 0
+    assert held > 0 and rstars
+    rp = sim.state.radius[0]
+    assert np.all(sim.state.radius == rp)  # one grain size: two possible rough R*
+    f = sim.scene.models[sim.scene.model_id("rough")][1].f
+    for rstar in rstars:
+        assert min(abs(rstar - f * rp / (1 + f)), abs(rstar - f * rp / 2)) < 1e-12 * rstar, rstar
+    p1, l1 = momenta(sim.state)
+    assert np.abs(l0).max() > 1e-3 * lscale
+    assert np.abs(p1 - p0).max() < 1e-12 * pscale
+    assert np.abs(l1 - l0).max() < 1e-12 * lscale
+    assert sim.books()["balance_error"] < 5e-3
