@@ -78,3 +78,13 @@ def minus_gradients(pair, h: float, a: float):
         return -np.array([(energy(g, d, step) - energy(g, d, -step)) / (2 * step) for d in range(3)])
 
     return minus(None, h), minus(0, a), minus(1, a)
+
+
+def assert_minus_gradient(pair, h: float, tolerance: float, a: float = 1e-6):
+    """Assert that ``pair.force()`` (an uncut, unbroken 3D contact) gives the force and torques of
+    :func:`minus_gradients` with steps ``h`` and ``a``, to ``tolerance`` of the largest component."""
+    f, m1, m2, cut, *_, broken = pair.force()
+    assert not cut and not broken
+    force, torque1, torque2 = minus_gradients(pair, h, a)
+    for exact, difference in ((f, force), (m1, torque1), (m2, torque2)):
+        assert np.allclose(difference, exact, rtol=0, atol=tolerance * np.abs(exact).max())

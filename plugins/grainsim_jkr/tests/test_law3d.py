@@ -13,7 +13,7 @@ import pytest
 from grainsim.material import Material
 from grainsim.testing import approx
 from grainsim.testing import floats as tup
-from grainsim.testing import minus_gradients
+from grainsim.testing import assert_minus_gradient
 from grainsim.testing import rotation_matrix as turn
 from grainsim_jkr import law, law3d
 from grainsim_jkr.model import THREE_D, JKRParams, jkr_constants, twisting_stiffness
@@ -70,17 +70,12 @@ def test_forces_and_torques_are_minus_the_energy_gradient(seed):
     and the orientation of grain i, and in the orientation of grain j, against the law's force
     and torques. Steps of 1e-4 of each displacement's scale: the differences are exact to
     O(h^2) ~ 1e-8 relative; tolerance 1e-5 of the largest component."""
-    assert_minus_gradient(Pair(np.random.default_rng(seed), r2=R * (1.0 + 0.5 * seed)))
+    assert_minus_gradient_jkr(Pair(np.random.default_rng(seed), r2=R * (1.0 + 0.5 * seed)))
 
 
-def assert_minus_gradient(pair):
+def assert_minus_gradient_jkr(pair):
     """The check of the test above on ``pair`` (whatever law constants its contact holds)."""
-    f, m1, m2, cut, *_, broken = pair.force()
-    assert not cut and not broken
-    h = 1e-4 * C["delta_0"]
-    force, torque1, torque2 = minus_gradients(pair, h, 1e-6)
-    for exact, difference in ((f, force), (m1, torque1), (m2, torque2)):
-        assert np.allclose(difference, exact, rtol=0, atol=1e-5 * np.abs(exact).max())
+    assert_minus_gradient(pair, 1e-4 * C["delta_0"], 1e-5)
 
 
 @pytest.mark.parametrize("seed", range(3))

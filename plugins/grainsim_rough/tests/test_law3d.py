@@ -15,7 +15,7 @@ from grainsim_jkr import law as jkr_law
 from grainsim_jkr import law3d as jkr_law3d
 from grainsim_jkr.model import MODEL as JKR
 from grainsim_jkr.model import JKRParams, jkr_constants
-from grainsim_jkr.tests.test_law3d import Pair, assert_minus_gradient, normal_force, turn
+from grainsim_jkr.tests.test_law3d import Pair, assert_minus_gradient_jkr, normal_force, turn
 from grainsim_rough import law3d
 from grainsim_rough.model import MODEL, RoughParams, check_extras, pack
 
@@ -175,7 +175,7 @@ def test_forces_and_torques_are_minus_the_energy_gradient(seed, tag):
     keep the rough contact's shorter sliding spring (u_t_c from its a0) uncut."""
     pair = Pair(np.random.default_rng(seed), tilt=3e-4)
     pair.md, pair.cs = rough_contact(tag)
-    assert_minus_gradient(pair)
+    assert_minus_gradient_jkr(pair)
     # Every spring loaded: the check covers rolling, sliding and twisting.
     assert np.all(pair.md[2] > 0.0) and pair.md[2].size == 4
 

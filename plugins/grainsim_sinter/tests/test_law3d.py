@@ -16,7 +16,7 @@ import pytest
 from grainsim.simulation import Scene, Simulation
 from grainsim.testing import approx, momenta
 from grainsim.testing import floats as tup
-from grainsim.testing import minus_gradients
+from grainsim.testing import assert_minus_gradient
 from grainsim.testing import rotation_matrix as turn
 from grainsim_jkr.model import MODEL as JKR
 from grainsim_jkr.model import JKRParams
@@ -116,12 +116,7 @@ def test_forces_and_torques_are_minus_the_energy_gradient(seed, lever):
     pair = loaded_pair(seed, SinterParams(shear_lever=lever))
     e = pair.energies()
     assert np.all(e > 0.002 * E_NECK) and np.all(e < E_NECK), e  # every mode loaded, none broken
-    f, m1, m2, cut, *_, broken = pair.force()
-    assert not cut and not broken
-    h = 1e-3 * C["u_ss_c"]
-    force, torque1, torque2 = minus_gradients(pair, h, 1e-6)
-    for exact, difference in ((f, force), (m1, torque1), (m2, torque2)):
-        assert np.allclose(difference, exact, rtol=0, atol=1e-6 * np.abs(exact).max())
+    assert_minus_gradient(pair, 1e-3 * C["u_ss_c"], 1e-6)
 
 
 @pytest.mark.parametrize("seed", range(4))
