@@ -40,11 +40,13 @@ from __future__ import annotations
 import math
 
 from grainsim.jit import jit
-from grainsim.pointers3 import sliding_displacement, sliding_force, twist_angle, twisting_force
+from grainsim.pointers3 import (
+    sliding_displacement, sliding_force, small_twist_angle, twist_angle, twisting_force,
+)
 from grainsim.vectors3 import add, combine, cross, dot, norm, perpendicular, scale, sub, turn_about, turn_towards
 from grainsim_jkr.law import (
     DC, E_BREAK_COEFF, FC, INV_D0, KR, KT, L_BREAK, L_BROKEN, L_FORM, L_FORMED, L_ROLL, L_SLIDE, N_LEDGER, P_G,
-    P_XI_C, RSTAR, UTC, A0, Y, contact_root, normal_energy, normal_force, set_constants,
+    P_XI_C, RSTAR, UTC, A0, Y, Y_CRIT, contact_root, newton_step, normal_energy, normal_force, set_constants,
 )
 
 KTW = RSTAR + 1
@@ -184,6 +186,37 @@ def force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
         twist = twist_angle(nc, t1, t2)
     f, m1, m2 = spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, twist)
     return combine(1.0, f, fn, nc), m1, m2, cut, n1, n2, t1, t2, 0
+
+
+@jit(inline="always")
+def steady_force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
+    """:func:`force` of a contact that neither breaks nor has a spring cut this step
+    (grainsim.contact, "In 3D"): (f, m1, m2, handled, y), y the new root (slot Y).
+
+    As the 2D law's ``steady_force``: the root by three Newton steps from the previous one
+    (:func:`force` iterates to convergence: the forces agree to 1e-12, not bit for bit), every
+    test folded into ``handled`` (no branch, loop or call: the kernel vectorises it), and
+    handled = False for a break, a cut of any spring or a root not converged. The twist angle
+    is the series of :func:`grainsim.pointers3.small_twist_angle` (atan2's to a few ulp):
+    past its range the contact is twisted past phi_c and declined anyway."""
+    delta = ri + rj - dist
+    d = delta * cs[INV_D0, k]
+    y0 = cs[Y, k]
+    y1, _ = newton_step(d, y0)
+    y2, _ = newton_step(d, y1)
+    y, converged = newton_step(d, y2)
+    xi = scale(cs[RSTAR, k], add(n1, n2))
+    v, zeta = sliding_displacement(ri, rj, nc, n1, n2)
+    phi, s, c, small = small_twist_angle(nc, t1, t2)
+    handled = (
+        (delta >= -cs[DC, k]) & converged
+        & (y0 > Y_CRIT * (1.0 + 1e-9)) & (y1 >= Y_CRIT) & (y2 >= Y_CRIT) & (y >= Y_CRIT)
+        & (norm(xi) <= md[0][P_XI_C]) & (norm(zeta) <= cs[UTC, k]) & small & (abs(phi) <= PHI_C)
+    )
+    y3 = y * y * y
+    fn = 4.0 * cs[FC, k] * (y3 * y3 - y3)
+    f, m1, m2 = spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, (phi, s, c))
+    return combine(1.0, f, fn, nc), m1, m2, handled, y
 
 
 @jit

@@ -247,8 +247,9 @@ def unsupported_3d(params: JKRParams) -> list[str]:
 
 
 THREE_D = Law3D(
-    functions={role: f"grainsim_jkr.law3d:{role}" for role in ("init", "force", "energy")},
+    functions={role: f"grainsim_jkr.law3d:{role}" for role in ("init", "force", "steady_force", "energy")},
     slots=SLOTS[: law.RSTAR + 1] + ("k_twist",),
+    steady_slot=SLOTS[law.Y],
     ledger=(LedgerEntry("twisting_friction", doc="energy dissipated by cutting the twisting spring (3D)"),),
     elastic_modes=("twisting",),
     periods=twisting_periods,

@@ -89,6 +89,21 @@ perpendicular to nc at formation, equal there, rotating with grains i and j)::
 
 The same rules hold; the stored energy must not change under a common rotation
 of everything (then the torques and forces conserve angular momentum).
+Optional, and worth it for speed, as in 2D::
+
+    steady_force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2)
+        -> (f, m1, m2, handled, value)
+        what ``force`` returns for a contact that neither breaks nor has a
+        spring cut this step (f, m1, m2 to 1e-12 of their scale: a law may
+        solve its root with a fixed number of steps, or take a cheaper but
+        equally exact form of a function there), with handled = True;
+        handled = False when it cannot tell, and the kernel calls ``force``.
+        ``value``: the new value of :attr:`Law3D.steady_slot`. The 2D rules of
+        ``steady_force`` hold (no write to ``cs`` or ``md``, no loop, call or
+        branch LLVM cannot make a select: no libm call such as atan2, which
+        LLVM cannot vectorise); a 3D steady law makes no spring cut (no
+        ``steady_cut`` or ``steady_plain`` in 3D). Without it every contact
+        takes ``force`` as before, in the same order, with the same numbers.
 The optional functions below keep their 2D names and roles in 3D, with the
 angles replaced by body-frame unit vectors (a scar on a sphere is a spherical
 cap: a centre direction and an angular half-width)::
@@ -169,11 +184,16 @@ class Law3D:
     yet (a 3D scene with them is refused at load time)."""
     compiled_functions: Callable[..., dict[str, str]] | None = None
     """As :attr:`ContactModel.compiled_functions`, naming 3D functions (the neck's ``shear_lever``)."""
+    steady_slot: str | None = None
+    """The slot whose new value the 3D ``steady_force`` returns (None: it changes none; see the
+    module docstring, "In 3D")."""
 
     def __attrs_post_init__(self):
         missing = {"init", "force", "energy"} - set(self.functions)
         if missing:
             raise ValueError(f"3D law lacks the functions {sorted(missing)}")
+        if self.steady_slot is not None and self.steady_slot not in self.slots:
+            raise ValueError(f"3D law: steady_slot {self.steady_slot!r} is not one of its slots")
 
 
 @attrs.frozen
@@ -256,8 +276,8 @@ class ContactModel:
 
     def in_dimensions(self, dimensions: int) -> "ContactModel":
         """The record a scene of ``dimensions`` uses: itself in 2D; in 3D the record with the
-        3D law's functions, slots, ledger, modes, periods and compiled choices, and without the
-        2D kernel's steady path. ValueError when the model has no 3D law."""
+        3D law's functions, slots, ledger, modes, periods, compiled choices and steady slot, and
+        without the 2D kernel's steady cuts. ValueError when the model has no 3D law."""
         if dimensions == 2 or (self.three_d is not None and self.functions == self.three_d.functions):
             return self
         if self.three_d is None:
@@ -270,7 +290,7 @@ class ContactModel:
                 return {**_two(params, material, radius, mass, inertia), **_three(params, material, radius, mass, inertia)}
         return attrs.evolve(
             self, functions=dict(law.functions), slots=law.slots, ledger=self.ledger[:at] + law.ledger + self.ledger[at:],
-            elastic_modes=self.elastic_modes + law.elastic_modes, periods=periods, steady_slot=None,
+            elastic_modes=self.elastic_modes + law.elastic_modes, periods=periods, steady_slot=law.steady_slot,
             steady_cut=None, compiled_functions=law.compiled_functions, compiled_slots=None, time_step_param=None,
         )
 

@@ -16,12 +16,37 @@ from grainsim.vectors3 import combine, cross, dot, perpendicular, scale
 
 
 @jit(inline="always")
+def twist_sides(nc, t1, t2):
+    """(S, C) = (nc . (t1 x t2), t1 . t2 - (t1 . nc)(t2 . nc)): sine and cosine of the angle
+    about nc from t1 to t2, times the same positive factor."""
+    return dot(nc, cross(t1, t2)), dot(t1, t2) - dot(t1, nc) * dot(t2, nc)
+
+
+@jit(inline="always")
 def twist_angle(nc, t1, t2):
     """(phi, S, C): the angle about nc from t1 to t2 in the plane perpendicular to nc,
-    phi = atan2(S, C), S = nc . (t1 x t2), C = t1 . t2 - (t1 . nc)(t2 . nc)."""
-    s = dot(nc, cross(t1, t2))
-    c = dot(t1, t2) - dot(t1, nc) * dot(t2, nc)
+    phi = atan2(S, C) (:func:`twist_sides`)."""
+    s, c = twist_sides(nc, t1, t2)
     return math.atan2(s, c), s, c
+
+
+SMALL_TWIST = 0.025
+"""The largest |S / C| for which :func:`small_twist_angle` holds (tan 1.43 degrees; a 3D steady
+law's critical twist must be below it: the JKR's 1 / (16 pi) rad is 1.14 degrees)."""
+
+
+@jit(inline="always")
+def small_twist_angle(nc, t1, t2):
+    """(phi, S, C, small): :func:`twist_angle` without libm's atan2, for the vectorised steady
+    laws (LLVM vectorises no loop with a libm call): phi = atan(S / C) by its series to x^11,
+    ``small`` when C > 0 and |S| <= SMALL_TWIST C. There the series' remainder is below
+    x^12 / 13 < 5e-21 of phi, far below a rounding: phi is atan2's to a few ulp (tested);
+    elsewhere phi means nothing and ``small`` is False."""
+    s, c = twist_sides(nc, t1, t2)
+    x = s / c
+    x2 = x * x
+    phi = x * (1.0 - x2 * (1.0 / 3.0 - x2 * (0.2 - x2 * (1.0 / 7.0 - x2 * (1.0 / 9.0 - x2 * (1.0 / 11.0))))))
+    return phi, s, c, abs(s) <= SMALL_TWIST * c
 
 
 @jit(inline="always")

@@ -130,6 +130,29 @@ def _steady_loops(models) -> list[str]:
     return lines or ["pass"]
 
 
+def _steady_loops3(models) -> list[str]:
+    """The 3D kernel's steady loops (grainsim.kernel.template3d.steady_forces): one per model with
+    a 3D ``steady_force``, over the whole block, masked by the model when the scene has several,
+    skipped for a block without the model's contacts."""
+    lines = []
+    several = len(models) > 1
+    for i, model in enumerate(models):
+        if not model.has("steady_force"):
+            continue
+        body = [
+            "ri, rj, dist, nc, n1, n2, t1, t2 = column(geom, b)",
+            f"f, m1, m2, handled, value = steady_force_{i}(mdata[{i}], cstate, k, ri, rj, dist, nc, n1, n2, t1, t2)",
+            "put_steady(steady, b, f, m1, m2, handled, value)",
+        ]
+        # k unsigned, as in 2D: a signed index gets numba's wraparound, which LLVM cannot vectorise.
+        loop = ["for b in range(stop - start):", "    k = np.uint64(start + b)"]
+        if several:
+            lines += [f"if present & {1 << i}:"] + _indented(loop + [f"    if cmodel[k] == {i}:"] + _indented(body, 2), 1)
+        else:
+            lines += loop + _indented(body, 1)
+    return lines
+
+
 def _steady_books(models) -> list[str]:
     lines = []
     for i, model in enumerate(models):
@@ -211,11 +234,17 @@ def kernel_source(models, touch: int, profile: bool = False, parallel: bool = Fa
     """The kernel module specialised to ``models`` (ids are their positions);
     ``profile``: with phase clocks (see grainsim.kernel.clock); ``parallel``: the
     multi-threaded variant (see grainsim.kernel.template); ``dimensions`` 3: the
-    3D kernel (grainsim.kernel.template3d, which has neither variant yet)."""
+    3D kernel (grainsim.kernel.template3d, which has neither variant yet), with the
+    steady pass when a model has a 3D ``steady_force``."""
     if dimensions == 3:
         if profile or parallel:
             raise ValueError("the 3D kernel has no profiling or multi-threaded variant yet")
-        return _model_calls(inspect.getsource(template3d), models, touch, [], 3)
+        source = _model_calls(inspect.getsource(template3d), models, touch, [], 3)
+        if not any(model.has("steady_force") for model in models):
+            return source
+        source = _replace_block(source, "steady_loops", _steady_loops3(models))
+        source = _replace_block(source, "steady_slot", _steady_slots(models))
+        return _replace_block(source, "contact_pass", ["contact_pass = contact_forces_steady"])
     source = inspect.getsource(template)
     if parallel:
         for mark, decorator in PARALLEL.items():

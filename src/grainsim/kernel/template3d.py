@@ -13,9 +13,14 @@ Arrays (see :class:`grainsim.state.State`): ``pos, vel, frc (N, 3)``, ``rot
 
 One step: half kick, drift (positions by v dt, orientations by the exact
 rotation omega dt, renormalised: :func:`grainsim.vectors3.step_quaternion`),
-forces, half kick. The contact pass is one loop calling each contact's
-``force``: the 2D kernel's vectorised steady pass, its multi-threaded and
-profiling variants have no 3D counterpart yet. As in 2D, a new contact goes to
+forces, half kick. The contact pass (:func:`contact_forces_steady`) is the 2D
+kernel's design: per block of contacts their geometry into a scratch, the
+models' ``steady_force`` over the block (a loop LLVM vectorises), the sums onto
+the grains, and the full ``force`` for the contacts the steady pass left
+(spring cuts, breaks). A scene whose models have no 3D steady law gets
+:func:`contact_forces_plain`, one loop calling each contact's ``force`` (the
+kernel before the steady pass, the same numbers). The 2D kernel's
+multi-threaded and profiling variants have no 3D counterpart yet. As in 2D, a new contact goes to
 the first claiming model that claims it, given the body-frame unit vectors of
 the contact point on both grains, and a broken contact's body-frame pointers go
 to the listening models before it is removed (``new_contact_model``,
@@ -30,6 +35,7 @@ from grainsim.jit import jit
 from grainsim.kernel.neighbours import build_pairs3, in_contact
 from grainsim.kernel.status import CONTACTS_FULL, GRAIN_CONTACTS_FULL, NON_FINITE, OK, PAIRS_FULL
 from grainsim.kernel.template import remove_contact
+from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, STEADY_ROWS
 from grainsim.vectors3 import dot, norm, perpendicular, rotated, rotated_back, scale, step_quaternion
 
 # <generated:imports>
@@ -37,6 +43,18 @@ from grainsim.vectors3 import dot, norm, perpendicular, rotated, rotated_back, s
 
 N_CONTACTS, N_PAIRS, N_STEPS = 0, 1, 2
 NO_TAG = np.int64(0)
+
+# Rows of the steady pass's scratch, in the flat views of the state's cgeom and csteady (sized for
+# the 2D kernel's rows; grainsim.state): a block's geometry, then its steady results.
+G_DIST, G_NC, G_N1, G_N2, G_T1, G_T2, G_RI, G_RJ = 0, 1, 4, 7, 10, 13, 16, 17
+G_ROWS = 18
+S_F, S_M1, S_M2, S_HANDLED, S_VALUE = 0, 3, 6, 9, 10
+S_ROWS = 11
+BLOCK = FORCE_BLOCK * GEOMETRY_ROWS // G_ROWS // 8 * 8
+"""Contacts per block of the steady pass: as many as the 2D scratch holds (280), a multiple of 8
+(the vector width)."""
+if BLOCK * S_ROWS > FORCE_BLOCK * STEADY_ROWS:
+    raise ImportError("the 3D steady pass's rows do not fit the state's csteady scratch")
 
 
 @jit
@@ -54,6 +72,57 @@ def model_force(mdata, mid, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
     zero = (0.0, 0.0, 0.0)
     return zero, zero, zero, 0, n1, n2, t1, t2, 0
     # </generated:force>
+
+
+@jit
+def steady_slot(mid):
+    """Dispatch: the state slot model ``mid``'s steady force updates (-1: none)."""
+    # <generated:steady_slot>
+    return -1
+    # </generated:steady_slot>
+
+
+@jit
+def steady_forces(mdata, cmodel, cstate, geom, steady, start, stop, present):
+    """The steady force of contacts start..stop-1 into the flat ``steady`` (column k - start),
+    from their geometry in the flat ``geom``: one loop per model with a steady law present in the
+    block (bit m of ``present``), masked when the scene has several (LLVM vectorises it either
+    way). A contact whose model has no steady law, or whose law cannot tell, keeps handled = 0."""
+    steady[S_HANDLED * BLOCK : S_HANDLED * BLOCK + stop - start] = 0.0
+    # <generated:steady_loops>
+    pass
+    # </generated:steady_loops>
+
+
+@jit(inline="always")
+def column(geom, b):
+    """(ri, rj, dist, nc, n1, n2, t1, t2) of column b of the flat ``geom``: a law's arguments."""
+    return (geom[G_RI * BLOCK + b], geom[G_RJ * BLOCK + b], geom[G_DIST * BLOCK + b], rows(geom, G_NC, b),
+            rows(geom, G_N1, b), rows(geom, G_N2, b), rows(geom, G_T1, b), rows(geom, G_T2, b))
+
+
+@jit(inline="always")
+def rows(a, row, b):
+    """Column b of rows row..row+2 of the flat block ``a``."""
+    return a[row * BLOCK + b], a[(row + 1) * BLOCK + b], a[(row + 2) * BLOCK + b]
+
+
+@jit(inline="always")
+def put(a, row, b, v):
+    a[row * BLOCK + b] = v[0]
+    a[(row + 1) * BLOCK + b] = v[1]
+    a[(row + 2) * BLOCK + b] = v[2]
+
+
+@jit(inline="always")
+def put_steady(steady, b, f, m1, m2, handled, value):
+    """A steady law's results into column b of the flat ``steady`` (at constant row offsets:
+    LLVM then sees that the rows do not overlap)."""
+    put(steady, S_F, b, f)
+    put(steady, S_M1, b, m1)
+    put(steady, S_M2, b, m2)
+    steady[S_HANDLED * BLOCK + b] = 1.0 if handled else 0.0
+    steady[S_VALUE * BLOCK + b] = value
 
 
 @jit
@@ -212,7 +281,7 @@ def compute_forces(
     counts, clock, skin, mdata, rebuild,
 ):
     """Forces and torques at the current positions; opens and closes contacts (the 2D
-    kernel's signature: ``cpend``, ``cgeom``, ``csteady`` and ``clock`` are unused here)."""
+    kernel's signature: ``clock`` is unused here)."""
     if rebuild:
         npairs = build_pairs3(pos, radius, skin, gcont, gn, ci, cj, nli, nlj, posref, cells)
         if npairs < 0:
@@ -223,36 +292,116 @@ def compute_forces(
         return status
     frc[:, :] = 0.0
     trq[:, :] = 0.0
+    # <generated:contact_pass>
+    contact_pass = contact_forces_plain
+    # </generated:contact_pass>
+    return contact_pass(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn,
+                        nli, nlj, counts, mdata)
+
+
+@jit
+def contact_forces_plain(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn,
+                         nli, nlj, counts, mdata):
+    """Every contact's full ``force`` in one loop, summed onto the grains (scratch unused)."""
     # Descending rows: removing a contact moves the last one, already done, into its row.
     for k in range(counts[N_CONTACTS] - 1, -1, -1):
-        i = ci[k]
-        j = cj[k]
-        dist, nc, n1, n2, t1, t2 = contact_geometry(pos, rot, cptr, k, i, j)
-        f, m1, m2, cut, n1, n2, t1, t2, broken = model_force(
-            mdata, cmodel[k], cstate, k, radius[i], radius[j], dist, nc, n1, n2, t1, t2
-        )
-        if broken:
-            on_break(mdata, cmodel[k], cstate, k, i, j, radius[i], radius[j], vector(cptr, k, 0), vector(cptr, k, 3))
-            remove_contact(k, ci, cj, cmodel, cptr, cstate, gcont, gn, counts)
-            q = counts[N_PAIRS]
-            if q >= nli.shape[0]:
-                return PAIRS_FULL
-            nli[q] = i
-            nlj[q] = j
-            counts[N_PAIRS] = q + 1
-            continue
-        if cut:
-            qi = quaternion(rot, i)
-            qj = quaternion(rot, j)
-            store(cptr, k, 0, rotated_back(qi, n1))
-            store(cptr, k, 3, rotated_back(qj, n2))
-            store(cptr, k, 6, rotated_back(qi, t1))
-            store(cptr, k, 9, rotated_back(qj, t2))
-        for d in range(3):
-            frc[i, d] += f[d]
-            frc[j, d] -= f[d]
-            trq[i, d] += m1[d]
-            trq[j, d] += m2[d]
+        status = full_law(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata,
+                          k)
+        if status != OK:
+            return status
+    return OK
+
+
+@jit
+def contact_forces_steady(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn,
+                          nli, nlj, counts, mdata):
+    """Every contact's force and torques, summed onto the grains, as the 2D kernel's
+    ``contact_forces``: per block of contacts their geometry into the flat view of ``cgeom``
+    (gathers), the laws' steady forces into that of ``csteady`` (:func:`steady_forces`,
+    vectorised), the sums onto the grains in contact order (scatters), listing in ``cpend``
+    the contacts the steady pass left; then their full ``force`` in descending order."""
+    n = counts[N_CONTACTS]
+    geom = cgeom.reshape(cgeom.size)
+    steady = csteady.reshape(csteady.size)
+    pending = np.int64(0)
+    for start in range(0, n, BLOCK):
+        stop = min(n, start + BLOCK)
+        present = np.int64(0)
+        for k in range(start, stop):
+            # Unsigned indices: no negative-index wraparound per access.
+            gi = np.uint64(ci[k])
+            gj = np.uint64(cj[k])
+            dist, nc, n1, n2, t1, t2 = contact_geometry(pos, rot, cptr, k, gi, gj)
+            b = k - start
+            geom[G_DIST * BLOCK + b] = dist
+            put(geom, G_NC, b, nc)
+            put(geom, G_N1, b, n1)
+            put(geom, G_N2, b, n2)
+            put(geom, G_T1, b, t1)
+            put(geom, G_T2, b, t2)
+            geom[G_RI * BLOCK + b] = radius[gi]
+            geom[G_RJ * BLOCK + b] = radius[gj]
+            present |= 1 << cmodel[k]
+        steady_forces(mdata, cmodel, cstate, geom, steady, start, stop, present)
+        for k in range(start, stop):
+            b = k - start
+            if steady[S_HANDLED * BLOCK + b] == 0.0:
+                cpend[pending] = k
+                pending += 1
+                continue
+            slot = steady_slot(cmodel[k])
+            if slot >= 0:
+                cstate[slot, k] = steady[S_VALUE * BLOCK + b]
+            add_to_grains(frc, trq, np.uint64(ci[k]), np.uint64(cj[k]), rows(steady, S_F, b), rows(steady, S_M1, b),
+                          rows(steady, S_M2, b))
+    # Descending rows: removing a contact moves the last one into its row, and the last one is
+    # never still pending.
+    for p in range(pending - 1, -1, -1):
+        status = full_law(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata,
+                          cpend[p])
+        if status != OK:
+            return status
+    return OK
+
+
+@jit(inline="always")
+def add_to_grains(frc, trq, i, j, f, m1, m2):
+    """A contact's force (+f on i, -f on j) and torques onto its grains."""
+    for d in range(3):
+        frc[i, d] += f[d]
+        frc[j, d] -= f[d]
+        trq[i, d] += m1[d]
+        trq[j, d] += m2[d]
+
+
+@jit(inline="always")
+def full_law(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata, k):
+    """Contact k's full ``force``, summed onto its grains; a spring cut stores the pointers
+    after it, a break removes the contact (the last one moves into row k) and lists its pair again."""
+    i = ci[k]
+    j = cj[k]
+    dist, nc, n1, n2, t1, t2 = contact_geometry(pos, rot, cptr, k, i, j)
+    f, m1, m2, cut, n1, n2, t1, t2, broken = model_force(
+        mdata, cmodel[k], cstate, k, radius[i], radius[j], dist, nc, n1, n2, t1, t2
+    )
+    if broken:
+        on_break(mdata, cmodel[k], cstate, k, i, j, radius[i], radius[j], vector(cptr, k, 0), vector(cptr, k, 3))
+        remove_contact(k, ci, cj, cmodel, cptr, cstate, gcont, gn, counts)
+        q = counts[N_PAIRS]
+        if q >= nli.shape[0]:
+            return PAIRS_FULL
+        nli[q] = i
+        nlj[q] = j
+        counts[N_PAIRS] = q + 1
+        return OK
+    if cut:
+        qi = quaternion(rot, i)
+        qj = quaternion(rot, j)
+        store(cptr, k, 0, rotated_back(qi, n1))
+        store(cptr, k, 3, rotated_back(qj, n2))
+        store(cptr, k, 6, rotated_back(qi, t1))
+        store(cptr, k, 9, rotated_back(qj, t2))
+    add_to_grains(frc, trq, i, j, f, m1, m2)
     return OK
 
 
