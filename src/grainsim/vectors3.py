@@ -108,19 +108,34 @@ def step_quaternion(q, w, dt):
     (cos(a/2), sin(a/2) w/|w|) of a = |w| dt times q), then renormalised.
 
     Below a/2 = 1e-3 the series of cos and sin/x to the fourth order (error below
-    (a/2)^6/6! ~ 1e-21); above it cos and sin. Spheres have an isotropic inertia, so
-    omega is constant between kicks and this turn is the exact free rotation.
+    (a/2)^6/6! ~ 1e-21; :func:`small_turn`); above it cos and sin. Spheres have an
+    isotropic inertia, so omega is constant between kicks and this turn is the exact
+    free rotation.
     """
+    c, sw, small = small_turn(w, dt)
+    if not small:
+        h = 0.5 * dt
+        wn = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+        c = math.cos(h * wn)
+        sw = math.sin(h * wn) / wn
+    return turned(q, w, c, sw)
+
+
+@jit(inline="always")
+def small_turn(w, dt):
+    """(cos(a/2), sin(a/2) / |w|, small) of the turn a = |w| dt by their series (no libm call:
+    a loop of them vectorises), valid when ``small``: a/2 < 1e-3 (:func:`step_quaternion`)."""
     h = 0.5 * dt
     w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]  # dot(w, w)
     a2 = h * h * w2
-    if a2 < 1e-6:
-        c = 1.0 - 0.5 * a2 * (1.0 - a2 * (1.0 / 12.0))
-        sw = h * (1.0 - a2 * (1.0 / 6.0) * (1.0 - a2 * 0.05))
-    else:
-        wn = math.sqrt(w2)
-        c = math.cos(h * wn)
-        sw = math.sin(h * wn) / wn
+    c = 1.0 - 0.5 * a2 * (1.0 - a2 * (1.0 / 12.0))
+    sw = h * (1.0 - a2 * (1.0 / 6.0) * (1.0 - a2 * 0.05))
+    return c, sw, a2 < 1e-6
+
+
+@jit(inline="always")
+def turned(q, w, c, sw):
+    """The unit quaternion (c, sw w) times q, renormalised."""
     dw, dx, dy, dz = c, sw * w[0], sw * w[1], sw * w[2]
     qw, qx, qy, qz = q
     nw = dw * qw - dx * qx - dy * qy - dz * qz

@@ -36,7 +36,9 @@ from grainsim.kernel.neighbours import build_pairs3, in_contact
 from grainsim.kernel.status import CONTACTS_FULL, GRAIN_CONTACTS_FULL, NON_FINITE, OK, PAIRS_FULL
 from grainsim.kernel.template import remove_contact
 from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, STEADY_ROWS
-from grainsim.vectors3 import dot, norm, perpendicular, rotated, rotated_back, scale, step_quaternion
+from grainsim.vectors3 import (
+    dot, norm, perpendicular, rotated, rotated_back, scale, small_turn, step_quaternion, turned,
+)
 
 # <generated:imports>
 # </generated:imports>
@@ -45,13 +47,14 @@ N_CONTACTS, N_PAIRS, N_STEPS = 0, 1, 2
 NO_TAG = np.int64(0)
 
 # Rows of the steady pass's scratch, in the flat views of the state's cgeom and csteady (sized for
-# the 2D kernel's rows; grainsim.state): a block's geometry, then its steady results.
-G_DIST, G_NC, G_N1, G_N2, G_T1, G_T2, G_RI, G_RJ = 0, 1, 4, 7, 10, 13, 16, 17
-G_ROWS = 18
+# the 2D kernel's rows; grainsim.state): a block's gathered inputs (the centres' offset, both
+# quaternions, the body-frame pointers, the radii), then its steady results.
+G_D, G_QI, G_QJ, G_PTR, G_RI, G_RJ = 0, 3, 7, 11, 23, 24
+G_ROWS = 25
 S_F, S_M1, S_M2, S_HANDLED, S_VALUE = 0, 3, 6, 9, 10
 S_ROWS = 11
 BLOCK = FORCE_BLOCK * GEOMETRY_ROWS // G_ROWS // 8 * 8
-"""Contacts per block of the steady pass: as many as the 2D scratch holds (280), a multiple of 8
+"""Contacts per block of the steady pass: as many as the 2D scratch holds (200), a multiple of 8
 (the vector width)."""
 if BLOCK * S_ROWS > FORCE_BLOCK * STEADY_ROWS:
     raise ImportError("the 3D steady pass's rows do not fit the state's csteady scratch")
@@ -96,9 +99,41 @@ def steady_forces(mdata, cmodel, cstate, geom, steady, start, stop, present):
 
 @jit(inline="always")
 def column(geom, b):
-    """(ri, rj, dist, nc, n1, n2, t1, t2) of column b of the flat ``geom``: a law's arguments."""
-    return (geom[G_RI * BLOCK + b], geom[G_RJ * BLOCK + b], geom[G_DIST * BLOCK + b], rows(geom, G_NC, b),
-            rows(geom, G_N1, b), rows(geom, G_N2, b), rows(geom, G_T1, b), rows(geom, G_T2, b))
+    """(ri, rj, dist, nc, n1, n2, t1, t2), a law's arguments, from the gathered inputs in column b
+    of the flat ``geom`` (:func:`gather`): :func:`contact_geometry`'s operations, so its bits,
+    computed in the vectorised loop."""
+    dist, nc = direction(rows(geom, G_D, b))
+    qi = (geom[G_QI * BLOCK + b], geom[(G_QI + 1) * BLOCK + b], geom[(G_QI + 2) * BLOCK + b],
+          geom[(G_QI + 3) * BLOCK + b])
+    qj = (geom[G_QJ * BLOCK + b], geom[(G_QJ + 1) * BLOCK + b], geom[(G_QJ + 2) * BLOCK + b],
+          geom[(G_QJ + 3) * BLOCK + b])
+    return (geom[G_RI * BLOCK + b], geom[G_RJ * BLOCK + b], dist, nc, rotated(qi, rows(geom, G_PTR, b)),
+            rotated(qj, rows(geom, G_PTR + 3, b)), rotated(qi, rows(geom, G_PTR + 6, b)),
+            rotated(qj, rows(geom, G_PTR + 9, b)))
+
+
+@jit(inline="always")
+def gather(pos, rot, radius, ci, cj, cmodel, cptr, geom, start, stop):
+    """The inputs of the contacts start..stop-1 into the columns of the flat ``geom`` (copies:
+    the arithmetic runs in the vectorised loop, :func:`column`); returns the bit mask of the models
+    present."""
+    present = np.int64(0)
+    for k in range(start, stop):
+        # Unsigned indices: no negative-index wraparound per access.
+        gi = np.uint64(ci[k])
+        gj = np.uint64(cj[k])
+        b = k - start
+        for d in range(3):
+            geom[(G_D + d) * BLOCK + b] = pos[gi, d] - pos[gj, d]
+        for c in range(4):
+            geom[(G_QI + c) * BLOCK + b] = rot[gi, c]
+            geom[(G_QJ + c) * BLOCK + b] = rot[gj, c]
+        for c in range(12):
+            geom[(G_PTR + c) * BLOCK + b] = cptr[k, c]
+        geom[G_RI * BLOCK + b] = radius[gi]
+        geom[G_RJ * BLOCK + b] = radius[gj]
+        present |= 1 << cmodel[k]
+    return present
 
 
 @jit(inline="always")
@@ -219,11 +254,15 @@ def add_contact(i, j, mid, tag, ui, uj, dist, rot, radius, ci, cj, cmodel, cptr,
 
 @jit(inline="always")
 def separation(pos, i, j):
-    """(distance, unit vector from j to i); ``norm`` and ``scale`` written out (inlined, as the
-    pointer turns of grainsim.vectors3: the same bits)."""
-    dx = pos[i, 0] - pos[j, 0]
-    dy = pos[i, 1] - pos[j, 1]
-    dz = pos[i, 2] - pos[j, 2]
+    """(distance, unit vector from j to i)."""
+    return direction((pos[i, 0] - pos[j, 0], pos[i, 1] - pos[j, 1], pos[i, 2] - pos[j, 2]))
+
+
+@jit(inline="always")
+def direction(d):
+    """(|d|, d / |d|); ``norm`` and ``scale`` written out (inlined, as the pointer turns of
+    grainsim.vectors3: the same bits)."""
+    dx, dy, dz = d
     dist = math.sqrt(dx * dx + dy * dy + dz * dz)
     inv = 1.0 / dist
     return dist, (inv * dx, inv * dy, inv * dz)
@@ -326,22 +365,7 @@ def contact_forces_steady(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, csta
     pending = np.int64(0)
     for start in range(0, n, BLOCK):
         stop = min(n, start + BLOCK)
-        present = np.int64(0)
-        for k in range(start, stop):
-            # Unsigned indices: no negative-index wraparound per access.
-            gi = np.uint64(ci[k])
-            gj = np.uint64(cj[k])
-            dist, nc, n1, n2, t1, t2 = contact_geometry(pos, rot, cptr, k, gi, gj)
-            b = k - start
-            geom[G_DIST * BLOCK + b] = dist
-            put(geom, G_NC, b, nc)
-            put(geom, G_N1, b, n1)
-            put(geom, G_N2, b, n2)
-            put(geom, G_T1, b, t1)
-            put(geom, G_T2, b, t2)
-            geom[G_RI * BLOCK + b] = radius[gi]
-            geom[G_RJ * BLOCK + b] = radius[gj]
-            present |= 1 << cmodel[k]
+        present = gather(pos, rot, radius, ci, cj, cmodel, cptr, geom, start, stop)
         steady_forces(mdata, cmodel, cstate, geom, steady, start, stop, present)
         for k in range(start, stop):
             b = k - start
@@ -425,15 +449,29 @@ def drift(dt, stale, pos, rot, vel, omega, posref):
     """Every grain moves by v dt and turns by omega dt; returns how many moved farther than
     sqrt(stale) since the neighbour list was built."""
     far = 0
+    fast = 0
+    # Every grain turning by less than 2e-3 rad per step (nearly all) by the series, in a loop
+    # without libm calls that LLVM vectorises; the others after it by step_quaternion (the same
+    # numbers as step_quaternion for every grain).
     for i in range(pos.shape[0]):
         moved = 0.0
         for d in range(3):
             pos[i, d] += dt * vel[i, d]
             moved += (pos[i, d] - posref[i, d]) ** 2
-        q = step_quaternion(quaternion(rot, i), (omega[i, 0], omega[i, 1], omega[i, 2]), dt)
-        for c in range(4):
-            rot[i, c] = q[c]
+        w = (omega[i, 0], omega[i, 1], omega[i, 2])
+        c, sw, small = small_turn(w, dt)
+        q = turned(quaternion(rot, i), w, c, sw)
+        for m in range(4):
+            rot[i, m] = q[m] if small else rot[i, m]
         far += moved > stale
+        fast += not small
+    if fast:
+        for i in range(pos.shape[0]):
+            w = (omega[i, 0], omega[i, 1], omega[i, 2])
+            if not small_turn(w, dt)[2]:
+                q = step_quaternion(quaternion(rot, i), w, dt)
+                for m in range(4):
+                    rot[i, m] = q[m]
     return far
 
 
