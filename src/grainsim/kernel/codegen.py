@@ -146,10 +146,23 @@ def _steady_loops3(models) -> list[str]:
         ]
         # k unsigned, as in 2D: a signed index gets numba's wraparound, which LLVM cannot vectorise.
         loop = ["for b in range(stop - start):", "    k = np.uint64(start + b)"]
-        if several:
-            lines += [f"if present & {1 << i}:"] + _indented(loop + [f"    if cmodel[k] == {i}:"] + _indented(body, 2), 1)
-        else:
+        if not several:
             lines += loop + _indented(body, 1)
+            continue
+        # As in 2D, a model with few of the block's contacts loops over their columns only
+        # (the JKR contacts among a sintered aggregate's necks), else masked over the block.
+        lines += [f"if present & {1 << i}:"] + _indented([
+            f"few = model_columns(cmodel, start, stop, {i}, columns, steady, False)",
+            "if few * MINORITY < stop - start:",
+            "    for c in range(few):",
+            "        b = columns[c]",
+            "        k = np.uint64(start + b)",
+            *_indented(body, 2),
+            "else:",
+            *_indented(loop + [f"    if cmodel[k] == {i}:"] + _indented(body, 2), 1),
+        ], 1)
+    if several:
+        lines.insert(0, "columns = steady[S_ROWS * BLOCK : (S_ROWS + 1) * BLOCK].view(np.int64)")
     return lines
 
 

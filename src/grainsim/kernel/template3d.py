@@ -34,7 +34,7 @@ import numpy as np
 from grainsim.jit import jit
 from grainsim.kernel.neighbours import build_pairs3, in_contact
 from grainsim.kernel.status import CONTACTS_FULL, GRAIN_CONTACTS_FULL, NON_FINITE, OK, PAIRS_FULL
-from grainsim.kernel.template import remove_contact
+from grainsim.kernel.template import MINORITY, model_columns, remove_contact
 from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, STEADY_ROWS
 from grainsim.vectors3 import (
     dot, norm, perpendicular, rotated, rotated_back, scale, small_turn, step_quaternion, turned,
@@ -56,7 +56,7 @@ S_ROWS = 11
 BLOCK = FORCE_BLOCK * GEOMETRY_ROWS // G_ROWS // 8 * 8
 """Contacts per block of the steady pass: as many as the 2D scratch holds (200), a multiple of 8
 (the vector width)."""
-if BLOCK * S_ROWS > FORCE_BLOCK * STEADY_ROWS:
+if BLOCK * (S_ROWS + 1) > FORCE_BLOCK * STEADY_ROWS:  # and a row of columns (steady_forces)
     raise ImportError("the 3D steady pass's rows do not fit the state's csteady scratch")
 
 
@@ -89,8 +89,10 @@ def steady_slot(mid):
 def steady_forces(mdata, cmodel, cstate, geom, steady, start, stop, present):
     """The steady force of contacts start..stop-1 into the flat ``steady`` (column k - start),
     from their geometry in the flat ``geom``: one loop per model with a steady law present in the
-    block (bit m of ``present``), masked when the scene has several (LLVM vectorises it either
-    way). A contact whose model has no steady law, or whose law cannot tell, keeps handled = 0."""
+    block (bit m of ``present``), vectorised by LLVM; when the scene has several models, masked
+    by the model, or over the columns of its contacts only when they are fewer than 1 / MINORITY
+    of the block (listed in the int64 view of the row after the results), as in 2D. A contact
+    whose model has no steady law, or whose law cannot tell, keeps handled = 0."""
     steady[S_HANDLED * BLOCK : S_HANDLED * BLOCK + stop - start] = 0.0
     # <generated:steady_loops>
     pass
@@ -451,8 +453,8 @@ def drift(dt, stale, pos, rot, vel, omega, posref):
     far = 0
     fast = 0
     # Every grain turning by less than 2e-3 rad per step (nearly all) by the series, in a loop
-    # without libm calls that LLVM vectorises; the others after it by step_quaternion (the same
-    # numbers as step_quaternion for every grain).
+    # without libm calls or branches; the others after it by step_quaternion (the same numbers
+    # as step_quaternion for every grain).
     for i in range(pos.shape[0]):
         moved = 0.0
         for d in range(3):
