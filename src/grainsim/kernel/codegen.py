@@ -132,8 +132,9 @@ def _steady_loops(models) -> list[str]:
 
 def _steady_loops3(models) -> list[str]:
     """The 3D kernel's steady loops (grainsim.kernel.template3d.steady_forces): one per model with
-    a 3D ``steady_force``, over the whole block, masked by the model when the scene has several,
-    skipped for a block without the model's contacts."""
+    a 3D ``steady_force``, over the whole block; when the scene has several models, skipped for a
+    block without the model's contacts, over their columns only when they are a minority, else
+    masked by the model."""
     lines = []
     several = len(models) > 1
     for i, model in enumerate(models):
