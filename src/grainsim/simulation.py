@@ -35,10 +35,10 @@ def threads_for(setting, auto: int | None = None) -> int:
     return int(setting)
 
 
-LANES_PER_THREAD = 8
-"""Scratch blocks of the multi-threaded contact pass per thread: each parallel region hands
-every thread this many blocks of FORCE_BLOCK contacts (fewer regions per step; the scratch,
-80 KB a block, is read back by the serial sums while still in the L2/L3 cache)."""
+LANES_PER_THREAD = 1
+"""Lanes of the multi-threaded kernel per thread: its parallel loops hand each lane a contiguous
+share of the contacts, of the listed pairs and of the grains, one parallel region per pass and
+step (grainsim.kernel.template.contact_forces_lanes)."""
 
 
 @attrs.define(eq=False)
@@ -170,6 +170,7 @@ class Simulation:
         self.models = kernel_models(scene.models, scene.touch)
         self.kernel = load_kernel(self.models, scene.touch, profile, dimensions=self.dimensions)
         self._parallel = None
+        self._work = None
         self.ledger = Ledger(self.models)
         n_slots = max(len(model.slots) for model in self.models)
         n_grains = len(scene.radius)
@@ -259,6 +260,7 @@ class Simulation:
                 int(nsteps), self.dt, self.skin, s.pos, s.vel, s.frc, s.phi, s.rot, s.omega, s.trq, s.radius,
                 s.inv_mass, s.inv_inertia, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, g, sd, s.gcont,
                 s.gn, s.nli, s.nlj, s.posref, s.cells, s.counts, s.clock, self.mdata,
+                *(self._lane_work(s) if parallel else ()),
             )
 
         self._retrying(chunk)
@@ -274,6 +276,15 @@ class Simulation:
                 np.zeros((self.lanes, STEADY_ROWS, FORCE_BLOCK)),
             )
         return self._parallel
+
+    def _lane_work(self, s):
+        """The multi-threaded kernel's per-contact results (``cforce``) and per-lane lists
+        (``lwork``), sized to the state's capacities (which grow), kept between chunks."""
+        rows = self._parallel[0].F_ROWS
+        work = self._work
+        if work is None or work[0].shape[1] != s.ci.shape[0] or work[1].shape[0] != 2 * self.lanes + s.nli.shape[0]:
+            work = self._work = (np.zeros((rows, s.ci.shape[0])), np.zeros(2 * self.lanes + s.nli.shape[0], np.int64))
+        return work
 
     @property
     def time(self) -> float:

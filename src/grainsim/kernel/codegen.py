@@ -42,13 +42,16 @@ def _target(spec: str):
 
 
 def _replace_block(source: str, name: str, body: list[str]) -> str:
+    """``source`` with every block between the markers of ``name`` replaced by ``body``."""
     start = f"# <generated:{name}>"
     end = f"# </generated:{name}>"
-    head, rest = source.split(start, 1)
-    _, tail = rest.split(end, 1)
-    indent = head[head.rfind("\n") + 1 :]
-    lines = [start] + body + [end]
-    return head + ("\n" + indent).join(lines) + tail
+    parts = source.split(start)
+    out = parts[0]
+    for part in parts[1:]:
+        _, tail = part.split(end, 1)
+        indent = out[out.rfind("\n") + 1 :]
+        out += ("\n" + indent).join([start] + body + [end]) + tail
+    return out
 
 
 def _dispatch(models, call: str, returns: bool) -> list[str]:
@@ -220,7 +223,17 @@ def kernel_source(models, touch: int, profile: bool = False, parallel: bool = Fa
     if parallel:
         for mark, decorator in PARALLEL.items():
             source = source.replace(mark + "\n", decorator + "\n")
-        source = _replace_block(source, "contact_pass", ["contact_pass = contact_forces_lanes"])
+        source = _replace_block(source, "lane_work", ["cforce, lwork,"])
+        source = _replace_block(source, "formation", [
+            "status = form_contacts_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts,",
+            "                             mdata, lwork)",
+        ])
+        source = _replace_block(source, "contact_pass", [
+            "return contact_forces_lanes(",
+            "    pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj,",
+            "    counts, clock, mdata, cforce, lwork,",
+            ")",
+        ])
     if profile:
         source = _replace_block(source, "tick", [
             "now = cycles()", "clock[phase] += now - clock[LAST]", "clock[LAST] = now",

@@ -261,26 +261,86 @@ def remove_contact(k, ci, cj, cmodel, cptr, cstate, gcont, gn, counts):
     counts[N_CONTACTS] = last
 
 
+@jit(inline="always")
+def touching(pos, radius, i, j):
+    """Whether grains i and j touch (delta >= 0): (touch, dx, dy, d2)."""
+    dx = pos[i, 0] - pos[j, 0]
+    dy = pos[i, 1] - pos[j, 1]
+    rsum = radius[i] + radius[j]
+    d2 = dx * dx + dy * dy
+    return d2 <= rsum * rsum, dx, dy, d2
+
+
+@jit(inline="always")
+def open_touching(i, j, dx, dy, d2, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, counts, mdata):
+    """Open a contact between the touching grains i and j unless they have one."""
+    if in_contact(gcont, gn, ci, cj, i, j):
+        return OK
+    dist = math.sqrt(d2)
+    b1x, b1y, b2x, b2y = body_pointers(rot, i, j, dx / dist, dy / dist)
+    mid, tag = new_contact_model(mdata, i, j, math.atan2(b1y, b1x), math.atan2(b2y, b2x))
+    return add_contact(
+        i, j, mid, tag, b1x, b1y, b2x, b2y, dist, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, counts, mdata
+    )
+
+
 @jit
 def form_contacts(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata):
     """Open a contact for every listed pair that touches (delta >= 0)."""
     for p in range(counts[N_PAIRS]):
         i = nli[p]
         j = nlj[p]
-        dx = pos[i, 0] - pos[j, 0]
-        dy = pos[i, 1] - pos[j, 1]
-        rsum = radius[i] + radius[j]
-        d2 = dx * dx + dy * dy
-        if d2 <= rsum * rsum and not in_contact(gcont, gn, ci, cj, i, j):
-            dist = math.sqrt(d2)
-            b1x, b1y, b2x, b2y = body_pointers(rot, i, j, dx / dist, dy / dist)
-            mid, tag = new_contact_model(mdata, i, j, math.atan2(b1y, b1x), math.atan2(b2y, b2x))
-            status = add_contact(
-                i, j, mid, tag, b1x, b1y, b2x, b2y, dist, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, counts, mdata
-            )
+        touch, dx, dy, d2 = touching(pos, radius, i, j)
+        if touch:
+            status = open_touching(i, j, dx, dy, d2, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, counts, mdata)
             if status != OK:
                 return status
     return OK
+
+
+@jit
+def form_contacts_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata, lwork):
+    """:func:`form_contacts` of the multi-threaded kernel: the touch test of every listed pair
+    in parallel (:func:`touching_lanes`), then the opening of the pairs that touch, serially
+    in ascending pair order as :func:`form_contacts` opens them (the test reads positions
+    only; the opening appends contact rows)."""
+    lanes = (lwork.shape[0] - nli.shape[0]) // 2
+    npairs = counts[N_PAIRS]
+    touching_lanes(pos, radius, nli, nlj, npairs, lwork, lanes)
+    for lane in range(lanes):
+        lo = 2 * lanes + lane_start(npairs, lanes, lane)
+        for q in range(lo, lo + lwork[lanes + lane]):
+            p = lwork[q]
+            i = nli[p]
+            j = nlj[p]
+            touch, dx, dy, d2 = touching(pos, radius, i, j)
+            status = open_touching(i, j, dx, dy, d2, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, counts, mdata)
+            if status != OK:
+                return status
+    return OK
+
+
+@jit(inline="always")
+def lane_start(n, lanes, lane):
+    """First of the items 0..n-1 that lane ``lane`` of ``lanes`` takes (contiguous, balanced)."""
+    return (n * lane) // lanes
+
+
+@jit  # <parallel>
+def touching_lanes(pos, radius, nli, nlj, npairs, lwork, lanes):
+    """The listed pairs 0..npairs-1 that touch, in lanes of contiguous pairs: lane l lists
+    its touching pairs in order from ``lwork[2 L + lane_start(npairs, L, l)]`` and their
+    number in ``lwork[L + l]``."""
+    for lane in prange(lanes):
+        lo = lane_start(npairs, lanes, lane)
+        hi = lane_start(npairs, lanes, lane + 1)
+        found = np.int64(0)
+        for p in range(lo, hi):
+            touch, _, _, _ = touching(pos, radius, nli[p], nlj[p])
+            if touch:
+                lwork[2 * lanes + lo + found] = p
+                found += 1
+        lwork[lanes + lane] = found
 
 
 @jit
@@ -305,10 +365,14 @@ def open_contacts(pairs, mids, pos, rot, radius, ci, cj, cmodel, cptr, cstate, g
 def compute_forces(
     pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, posref, cells,
     counts, clock, skin, mdata, rebuild,
+    # <generated:lane_work>
+    # </generated:lane_work>
 ):
     """Forces and torques at the current positions; opens and closes contacts.
 
-    ``rebuild``: the neighbour list is stale (a grain moved more than skin / 2).
+    ``rebuild``: the neighbour list is stale (a grain moved more than skin / 2). The
+    multi-threaded kernel takes two arrays more, ``cforce`` (F_ROWS, contact capacity)
+    and ``lwork`` (int64, 2 L + pair capacity): see :func:`contact_forces_lanes`.
     """
     if rebuild:
         npairs = build_pairs(pos, radius, skin, gcont, gn, ci, cj, nli, nlj, posref, cells)
@@ -317,14 +381,18 @@ def compute_forces(
         counts[N_PAIRS] = npairs
         tick(clock, P_NEIGHBOURS)
         count(clock, C_REBUILDS, 1)
+    # <generated:formation>
     status = form_contacts(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata)
+    # </generated:formation>
     tick(clock, P_FORMATION)
     if status != OK:
         return status
-    return contact_pass(
+    # <generated:contact_pass>
+    return contact_forces(
         pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, counts,
         clock, mdata,
     )
+    # </generated:contact_pass>
 
 
 @jit
@@ -366,63 +434,131 @@ def contact_forces(
 @jit
 def contact_forces_lanes(
     pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, counts, clock,
-    mdata,
+    mdata, cforce, lwork,
 ):
-    """:func:`contact_forces` of the multi-threaded kernel: ``cgeom``, ``csteady`` hold
-    L blocks (lanes); L blocks at a time go through :func:`steady_lanes` in
-    parallel, then their sums onto the grains are made serially in contact
-    order, as :func:`contact_forces` makes them.
+    """:func:`contact_forces` of the multi-threaded kernel, in two parallel regions per step.
 
-    So every addition to a grain's force and torque and to the energy books
-    happens in the same order whatever the number of threads, and as in the
-    serial kernel: the results do not depend on it, bit for bit. Serial: the
-    sums (scatters onto shared grains) and the full law of the contacts the
-    steady pass left (they may break, which moves rows).
+    1. :func:`steady_lanes`: the contacts in L lanes of contiguous blocks (L = ``cgeom.shape[0]``,
+       one scratch block each), every contact's geometry, steady law and its force on grain i
+       and torques into its column of ``cforce``.
+    2. Serially, the contacts the lanes listed, in contact order: the steady cuts' energy into
+       the books, the contacts the steady pass left into ``cpend`` (both as
+       :func:`contact_forces` makes them).
+    3. :func:`gather_forces`: each grain sums its own contacts' steady forces, in ascending
+       contact order, which is the order in which :func:`contact_forces` adds them onto it.
+
+    Then the full law of the pending contacts, serially as there (they may break, which moves
+    rows). So every addition to a grain's force and torque and to the energy books happens in
+    the serial kernel's order whatever the number of threads and lanes: the results do not
+    depend on them, bit for bit, and there are no atomics.
     """
     n = counts[N_CONTACTS]
     lanes = cgeom.shape[0]
-    block = cgeom.shape[2]
-    frc[:, :] = 0.0
-    trq[:] = 0.0
+    steady_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, n, mdata, cforce, cpend, lwork)
+    tick(clock, P_STEADY)
     pending = np.int64(0)
-    for first in range(0, n, lanes * block):
-        steady_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, first, n, mdata)
-        tick(clock, P_STEADY)
-        for k in range(first, min(n, first + lanes * block)):
-            lane = (k - first) // block
-            b = k - first - lane * block
-            pending = steady_sum(frc, trq, ci, cj, cmodel, cpend, cgeom[lane], csteady[lane], k, b, pending, clock, mdata)
-        tick(clock, P_SUMS)
+    blocks = (n + FORCE_BLOCK - 1) // FORCE_BLOCK
+    for lane in range(lanes):
+        lo = lane_start(blocks, lanes, lane) * FORCE_BLOCK
+        # In place: the pending rows so far are no more than the contacts before lo.
+        for q in range(lo, lo + lwork[lane]):
+            k = cpend[q]
+            handled = cforce[F_HANDLED, k]
+            if handled == 0.0:
+                cpend[pending] = k
+                pending += 1
+            else:
+                steady_book(mdata, cmodel[k], cforce[F_LOSS, k])
+                count(clock, C_STEADY_CUTS, 1)
+    gather_forces(frc, trq, ci, gcont, gn, cforce)
+    tick(clock, P_SUMS)
     return full_laws(
         pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, gcont, gn, nli, nlj, counts, clock, mdata,
         pending,
     )
 
 
-@jit  # <parallel>
-def steady_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, first, n, mdata):
-    """:func:`steady_block` of the blocks starting at contacts ``first``, ``first + B``, ...
-    (up to L of them), block l into lane l of ``cgeom``, ``csteady``.
+# Rows of the multi-threaded contact pass's per-contact results (cforce): the force on grain i
+# (world frame), the torques on grains i and j, csteady's HANDLED and S_LOSS.
+F_X, F_Y, F_M1, F_M2, F_HANDLED, F_LOSS, F_ROWS = range(7)
 
-    Each lane writes only its own scratch and its own contacts' rows of
-    ``cstate`` and ``cptr``: no two threads write the same memory, and what a
-    lane computes does not depend on which thread runs it. A parallel loop
-    cannot take tuples of arrays (numba 0.68), so the laws get the tuples
-    ``(params,)`` made inside it: a steady force reads only its parameters.
+
+@jit  # <parallel>
+def steady_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, n, mdata, cforce, cpend, lwork):
+    """:func:`steady_block` of every block of contacts, in L lanes of contiguous blocks: lane l
+    takes blocks ``lane_start(blocks, L, l)`` on in scratch block l, writes each contact's
+    results into its column of ``cforce``, and lists its contacts that the steady pass left
+    or cut, in order, in ``cpend`` from its first contact on, their number in ``lwork[l]``.
+
+    Each lane writes only its own scratch and its own contacts' rows of ``cstate``, ``cptr``,
+    ``cforce`` and ``cpend``: no two threads write the same memory, and what a lane computes
+    does not depend on which thread runs it. A parallel loop cannot take tuples of arrays
+    (numba 0.68), so the laws get the tuples ``(params,)`` made inside it: a steady force
+    reads only its parameters.
     """
     lanes = cgeom.shape[0]
-    block = cgeom.shape[2]
+    blocks = (n + FORCE_BLOCK - 1) // FORCE_BLOCK
     # <generated:lane_params>
     # </generated:lane_params>
-    for lane in prange(min(lanes, (n - first + block - 1) // block)):
-        start = first + lane * block
-        stop = min(n, start + block)
+    for lane in prange(lanes):
         # <generated:lane_mdata>
         params = mdata
         # </generated:lane_mdata>
-        steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom[lane], csteady[lane], start, stop, params)
-        for k in range(start, stop):
-            settle(rot, ci, cj, cmodel, cptr, cstate, csteady[lane], k, k - start)
+        geom = cgeom[lane]
+        steady = csteady[lane]
+        first = lane_start(blocks, lanes, lane) * FORCE_BLOCK
+        listed = np.int64(0)
+        for start in range(first, min(n, lane_start(blocks, lanes, lane + 1) * FORCE_BLOCK), FORCE_BLOCK):
+            stop = min(n, start + FORCE_BLOCK)
+            steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, geom, steady, start, stop, params)
+            for k in range(start, stop):
+                b = k - start
+                settle(rot, ci, cj, cmodel, cptr, cstate, steady, k, b)
+                handled = steady[HANDLED, b]
+                fx, fy = world_force(steady[S_FN, b], steady[S_FT, b], geom[G_NCX, b], geom[G_NCY, b])
+                cforce[F_X, k] = fx
+                cforce[F_Y, k] = fy
+                cforce[F_M1, k] = steady[S_M1, b]
+                cforce[F_M2, k] = steady[S_M2, b]
+                cforce[F_HANDLED, k] = handled
+                if handled != 1.0:
+                    cforce[F_LOSS, k] = steady[S_LOSS, b]
+                    cpend[first + listed] = k
+                    listed += 1
+        lwork[lane] = listed
+
+
+@jit  # <parallel>
+def gather_forces(frc, trq, ci, gcont, gn, cforce):
+    """Each grain's force and torque: the sum of its contacts' steady results in ``cforce``
+    (those the steady pass handled), in ascending contact order, starting from zero: the
+    additions :func:`contact_forces` makes onto the grain, in its order."""
+    for g in prange(gn.shape[0]):
+        fx = 0.0
+        fy = 0.0
+        t = 0.0
+        m = gn[g]
+        last = np.int64(-1)
+        for _ in range(m):
+            # The next contact of the grain in ascending order (a grain has a few).
+            k = np.int64(ci.shape[0])
+            for q in range(m):
+                c = gcont[g, q]
+                if last < c < k:
+                    k = c
+            last = k
+            if cforce[F_HANDLED, k] != 0.0:
+                if ci[k] == g:
+                    fx += cforce[F_X, k]
+                    fy += cforce[F_Y, k]
+                    t += cforce[F_M1, k]
+                else:
+                    fx -= cforce[F_X, k]
+                    fy -= cforce[F_Y, k]
+                    t += cforce[F_M2, k]
+        frc[g, 0] = fx
+        frc[g, 1] = fy
+        trq[g] = t
 
 
 @jit(inline="always")
@@ -542,14 +678,19 @@ def contact_geometry(pos, rot, cptr, k, gi, gj):
 @jit
 def add_to_grains(frc, trq, gi, gj, fn, ft, m1, m2, ncx, ncy):
     """Add a contact's force (fn along nc, ft along t = z x nc) and torques to grains i and j."""
-    fx = fn * ncx - ft * ncy
-    fy = fn * ncy + ft * ncx
+    fx, fy = world_force(fn, ft, ncx, ncy)
     frc[gi, 0] += fx
     frc[gi, 1] += fy
     frc[gj, 0] -= fx
     frc[gj, 1] -= fy
     trq[gi] += m1
     trq[gj] += m2
+
+
+@jit(inline="always")
+def world_force(fn, ft, ncx, ncy):
+    """A contact's force on grain i in the world frame: fn along nc, ft along t = z x nc."""
+    return fn * ncx - ft * ncy, fn * ncy + ft * ncx
 
 
 @jit
@@ -573,6 +714,8 @@ def turn_pointers(cptr, k, dth1, dth2):
 def run_chunk(
     nsteps, dt, skin, pos, vel, frc, phi, rot, omega, trq, radius, inv_mass, inv_inertia,
     ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, posref, cells, counts, clock, mdata,
+    # <generated:lane_work>
+    # </generated:lane_work>
 ):
     """Advance ``nsteps`` velocity-Verlet steps; returns (status, steps done).
 
@@ -596,6 +739,8 @@ def run_chunk(
         status = compute_forces(
             pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, posref,
             cells, counts, clock, skin, mdata, far > 0,
+            # <generated:lane_work>
+            # </generated:lane_work>
         )
         if status != OK:
             return status, step
@@ -739,9 +884,3 @@ def elastic_energies(pos, rot, radius, ci, cj, cmodel, cptr, cstate, counts, mda
         gj = np.uint64(cj[k])
         dist, ncx, ncy, n1x, n1y, n2x, n2y = contact_geometry(pos, rot, cptr, k, gi, gj)
         model_energy(mdata, cmodel[k], cstate, k, radius[gi], radius[gj], dist, ncx, ncy, n1x, n1y, n2x, n2y)
-
-
-# The contact pass compute_forces calls: contact_forces, or in the multi-threaded kernel contact_forces_lanes.
-# <generated:contact_pass>
-contact_pass = contact_forces
-# </generated:contact_pass>
