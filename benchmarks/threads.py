@@ -4,7 +4,8 @@
                                  [--small-grains 256] [--threads 2]
 
 1. Large: the collision of two ``--grains`` BCCA aggregates at 10 m/s (JKR,
-   and sintered at beta = 0.7), advanced to first contact and 300 steps
+   and sintered at beta = 0.7), started 0.5 R of travel before their first
+   contact (``collision.gap_from: touch``), advanced to it and 300 steps
    beyond; from that state, chunks of ``--steps`` steps with one thread (the
    serial kernel), with the multi-threaded kernel on one thread (its own
    overhead) and on ``--threads`` threads, alternating, each chunk from the
@@ -13,6 +14,10 @@
 2. Small: the same at 2 x ``--small-grains`` grains, where ``run.threads: 2``
    keeps the serial kernel (below grainsim.simulation.PARALLEL_CONTACTS);
    against it, the multi-threaded kernel forced on (what the threshold saves).
+
+``--profile``: also where a step's time goes, by phase (grainsim.kernel.clock), for one
+thread and for the multi-threaded kernel on ``--threads`` threads: each phase's share of
+the cycles times the median us per step of the same variant.
 
 Prints JSON with the machine and its load average before and after: another
 job on the cores makes two threads wait for each other at every parallel
@@ -29,15 +34,21 @@ import time
 import numba
 import numpy as np
 
-from common import machine, median, prepare, skip_to_contact, standard_config
+from common import machine, median, prepare, profile_totals, skip_to_contact, standard_config
+from grainsim.kernel.clock import restart
 from grainsim.simulation import PARALLEL_CONTACTS, Simulation
 
 AFTER_CONTACT = 300
 
 
+START_CLOSE = ("collision.gap_from=touch", "collision.gap=0.5")
+"""The aggregates start 0.5 R of travel from their first contact: fractal aggregates placed by
+their extents fly long before they meet (hundreds of R at 2 x 16384)."""
+
+
 def window_start(sintered: bool, grains: int):
     """The collision just after first contact (the state every timed chunk starts from)."""
-    sim, _ = prepare(standard_config(sintered, grains))
+    sim, _ = prepare(standard_config(sintered, grains, overrides=START_CLOSE))
     skip_to_contact(sim, 200)
     sim.advance(AFTER_CONTACT)
     return sim
@@ -69,6 +80,23 @@ def timed(start, steps: int, repeats: int, variants: dict) -> dict:
     }
 
 
+def profiled(start, steps: int, variants: dict, us_per_step: dict) -> dict:
+    """Each variant's us per step by phase: its profiling kernel's phase shares over ``steps``
+    steps from ``start``'s state, times the variant's median us per step (timed without clocks)."""
+    out = {}
+    for name, options in variants.items():
+        sim = Simulation(start.scene, start.dt, start.skin, profile=True, **options)
+        sim.restore_snapshot(start.snapshot())
+        restart(sim.state.clock)
+        sim.advance(steps)
+        totals = profile_totals(sim.state.clock)
+        totals["us_per_step_by_phase"] = {
+            phase: share * us_per_step[name] for phase, share in totals.pop("phase_share").items()
+        }
+        out[name] = totals
+    return out
+
+
 def ratios(result: dict, base: str) -> dict:
     """Median over repeats of the same-repeat ratio base time / variant time."""
     times = result.pop("times")
@@ -83,17 +111,22 @@ def main() -> None:
     p.add_argument("--repeats", type=int, default=7)
     p.add_argument("--threads", type=int, default=min(2, numba.config.NUMBA_NUM_THREADS))
     p.add_argument("--scenes", default="jkr,sintered", help="comma-separated subset of jkr,sintered")
+    p.add_argument("--profile", action="store_true", help="also the us per step by phase")
     a = p.parse_args()
     out = {"machine": {**machine(), "cores_used": a.threads, "cpu_count": os.cpu_count()},
            "parallel_contacts": PARALLEL_CONTACTS, "command_args": vars(a)}
     for scene in a.scenes.split(","):
         sintered = scene == "sintered"
-        large = timed(window_start(sintered, a.grains), a.steps, a.repeats, {
+        start = window_start(sintered, a.grains)
+        variants = {
             "1_thread": {"threads": 1},
             "parallel_kernel_1_thread": {"threads": 1, "parallel_contacts": 0},
             f"{a.threads}_threads": {"threads": a.threads},
-        })
+        }
+        large = timed(start, a.steps, a.repeats, variants)
         large["speedup_over_1_thread"] = ratios(large, "1_thread")
+        if a.profile:
+            large["profile"] = profiled(start, a.steps, variants, large["us_per_step"])
         small = timed(window_start(sintered, a.small_grains), a.steps, a.repeats, {
             "1_thread": {"threads": 1},
             f"{a.threads}_threads_auto": {"threads": a.threads},

@@ -6,6 +6,10 @@ collision with the rough contact: every 2D model, the on-break and claim
 blocks), and the final state and books of three short runs. A change to the 2D
 kernel, its laws, the scenes' placement or the ledger that moves one bit fails
 here. Regenerate them only for a change that is meant to alter 2D numbers.
+
+The kernel-source digests were re-derived for issue 14 item 4 (the multi-threaded
+kernel's new passes and the generated call blocks of ``compute_forces`` changed the
+template's text); the run digests were kept: the serial kernel's numbers did not move.
 """
 
 import hashlib
@@ -28,7 +32,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "c10148137e75fdd7ab18a951b93e8412", "collision": "c23e4cc3317f2cbf5740ff9973abaf9a"}
+KERNELS = {"pair": "bb3b0d5fba5b45e23f24835f7f4ce116", "collision": "5368c2a71f076b17c633da18d1765177"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

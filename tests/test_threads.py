@@ -61,6 +61,33 @@ def test_parallel_kernel_bit_identical_for_1_and_2_threads():
     assert np.array_equal(books[1], books[0]) and np.array_equal(books[2], books[0])
 
 
+def test_gather_sums_each_grain_in_ascending_contact_order():
+    """The per-grain gather adds a grain's contacts in ascending row order whatever the order
+    of its list ``gcont`` (removals leave lists unsorted): the serial kernel's order. Forces
+    1e16, 1, -1e16 sum to 0 in that order and to 1 in the reverse one; a contact the steady
+    pass left (handled 0) is skipped; a grain that is j subtracts."""
+    from grainsim.contact import kernel_models
+    from grainsim.kernel.codegen import load_kernel
+    from grainsim.scenes import scene_models
+
+    models, touch, _ = scene_models(grainsim.load_config({"scene": "pair"}))
+    kernel = load_kernel(kernel_models(models, touch), touch, parallel=True)
+    ci = np.array([0, 0, 0, 0, 2])
+    gcont = np.array([[3, 2, 0, 1], [0, 0, 0, 0], [4, 0, 0, 0]])
+    gn = np.array([4, 1, 1])
+    cforce = np.zeros((5, kernel.F_ROWS))
+    cforce[:, kernel.F_X] = [1e16, 1.0, -1e16, 5.0, 7.0]
+    cforce[:, kernel.F_M1] = [1e16, 1.0, -1e16, 5.0, 7.0]
+    cforce[:, kernel.F_M2] = [2.0, 0.0, 0.0, 0.0, 0.0]
+    cforce[:, kernel.F_HANDLED] = [1.0, 2.0, 1.0, 0.0, 1.0]
+    frc = np.full((3, 2), np.nan)
+    trq = np.full(3, np.nan)
+    kernel.gather_forces(frc, trq, ci, gcont, gn, cforce)
+    assert frc[0, 0] == ((1e16 + 1.0) - 1e16) == 0.0 and trq[0] == 0.0  # in list order: 1.0
+    assert frc[1, 0] == -1e16 and trq[1] == 2.0  # grain 1 is j of contact 0: minus F_X, plus F_M2
+    assert frc[2, 0] == 7.0 and frc[2, 1] == 0.0
+
+
 def test_small_scene_with_two_threads_stays_serial(tmp_path):
     config = grainsim.load_config({
         "scene": "collision", "run": {"threads": 2 if TWO else 1, "max_steps": 300, "chunk_steps": 100},

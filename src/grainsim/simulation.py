@@ -282,8 +282,8 @@ class Simulation:
         (``lwork``), sized to the state's capacities (which grow), kept between chunks."""
         rows = self._parallel[0].F_ROWS
         work = self._work
-        if work is None or work[0].shape[1] != s.ci.shape[0] or work[1].shape[0] != 2 * self.lanes + s.nli.shape[0]:
-            work = self._work = (np.zeros((rows, s.ci.shape[0])), np.zeros(2 * self.lanes + s.nli.shape[0], np.int64))
+        if work is None or work[0].shape[0] != s.ci.shape[0] or work[1].shape[0] != 2 * self.lanes + s.nli.shape[0]:
+            work = self._work = (np.zeros((s.ci.shape[0], rows)), np.zeros(2 * self.lanes + s.nli.shape[0], np.int64))
         return work
 
     @property

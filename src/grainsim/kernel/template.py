@@ -371,7 +371,7 @@ def compute_forces(
     """Forces and torques at the current positions; opens and closes contacts.
 
     ``rebuild``: the neighbour list is stale (a grain moved more than skin / 2). The
-    multi-threaded kernel takes two arrays more, ``cforce`` (F_ROWS, contact capacity)
+    multi-threaded kernel takes two arrays more, ``cforce`` (contact capacity, F_ROWS)
     and ``lwork`` (int64, 2 L + pair capacity): see :func:`contact_forces_lanes`.
     """
     if rebuild:
@@ -440,7 +440,7 @@ def contact_forces_lanes(
 
     1. :func:`steady_lanes`: the contacts in L lanes of contiguous blocks (L = ``cgeom.shape[0]``,
        one scratch block each), every contact's geometry, steady law and its force on grain i
-       and torques into its column of ``cforce``.
+       and torques into its row of ``cforce``.
     2. Serially, the contacts the lanes listed, in contact order: the steady cuts' energy into
        the books, the contacts the steady pass left into ``cpend`` (both as
        :func:`contact_forces` makes them).
@@ -463,12 +463,12 @@ def contact_forces_lanes(
         # In place: the pending rows so far are no more than the contacts before lo.
         for q in range(lo, lo + lwork[lane]):
             k = cpend[q]
-            handled = cforce[F_HANDLED, k]
+            handled = cforce[k, F_HANDLED]
             if handled == 0.0:
                 cpend[pending] = k
                 pending += 1
             else:
-                steady_book(mdata, cmodel[k], cforce[F_LOSS, k])
+                steady_book(mdata, cmodel[k], cforce[k, F_LOSS])
                 count(clock, C_STEADY_CUTS, 1)
     gather_forces(frc, trq, ci, gcont, gn, cforce)
     tick(clock, P_SUMS)
@@ -478,16 +478,18 @@ def contact_forces_lanes(
     )
 
 
-# Rows of the multi-threaded contact pass's per-contact results (cforce): the force on grain i
+# Columns of the multi-threaded contact pass's per-contact results (cforce, one row per contact,
+# so that a grain's gather reads one cache line per contact): the force on grain i
 # (world frame), the torques on grains i and j, csteady's HANDLED and S_LOSS.
-F_X, F_Y, F_M1, F_M2, F_HANDLED, F_LOSS, F_ROWS = range(7)
+F_X, F_Y, F_M1, F_M2, F_HANDLED, F_LOSS = range(6)
+F_ROWS = 8  # 64 bytes a contact: one cache line
 
 
 @jit  # <parallel>
 def steady_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, n, mdata, cforce, cpend, lwork):
     """:func:`steady_block` of every block of contacts, in L lanes of contiguous blocks: lane l
     takes blocks ``lane_start(blocks, L, l)`` on in scratch block l, writes each contact's
-    results into its column of ``cforce``, and lists its contacts that the steady pass left
+    results into its row of ``cforce``, and lists its contacts that the steady pass left
     or cut, in order, in ``cpend`` from its first contact on, their number in ``lwork[l]``.
 
     Each lane writes only its own scratch and its own contacts' rows of ``cstate``, ``cptr``,
@@ -516,13 +518,13 @@ def steady_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady,
                 settle(rot, ci, cj, cmodel, cptr, cstate, steady, k, b)
                 handled = steady[HANDLED, b]
                 fx, fy = world_force(steady[S_FN, b], steady[S_FT, b], geom[G_NCX, b], geom[G_NCY, b])
-                cforce[F_X, k] = fx
-                cforce[F_Y, k] = fy
-                cforce[F_M1, k] = steady[S_M1, b]
-                cforce[F_M2, k] = steady[S_M2, b]
-                cforce[F_HANDLED, k] = handled
+                cforce[k, F_X] = fx
+                cforce[k, F_Y] = fy
+                cforce[k, F_M1] = steady[S_M1, b]
+                cforce[k, F_M2] = steady[S_M2, b]
+                cforce[k, F_HANDLED] = handled
                 if handled != 1.0:
-                    cforce[F_LOSS, k] = steady[S_LOSS, b]
+                    cforce[k, F_LOSS] = steady[S_LOSS, b]
                     cpend[first + listed] = k
                     listed += 1
         lwork[lane] = listed
@@ -547,15 +549,15 @@ def gather_forces(frc, trq, ci, gcont, gn, cforce):
                 if last < c < k:
                     k = c
             last = k
-            if cforce[F_HANDLED, k] != 0.0:
+            if cforce[k, F_HANDLED] != 0.0:
                 if ci[k] == g:
-                    fx += cforce[F_X, k]
-                    fy += cforce[F_Y, k]
-                    t += cforce[F_M1, k]
+                    fx += cforce[k, F_X]
+                    fy += cforce[k, F_Y]
+                    t += cforce[k, F_M1]
                 else:
-                    fx -= cforce[F_X, k]
-                    fy -= cforce[F_Y, k]
-                    t += cforce[F_M2, k]
+                    fx -= cforce[k, F_X]
+                    fy -= cforce[k, F_Y]
+                    t += cforce[k, F_M2]
         frc[g, 0] = fx
         frc[g, 1] = fy
         trq[g] = t
