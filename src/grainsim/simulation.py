@@ -18,13 +18,15 @@ from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, SPHERE, STEADY_ROWS, Stat
 PARALLEL_CONTACTS = 8192
 """Contacts from which a simulation on several threads runs a chunk with the multi-threaded
 kernel (below, the serial one: the same numbers, see grainsim.kernel.template). Entering a
-parallel region costs ~2 us and a step enters 1 + C / (L B) of them (docs/performance.md,
-"One run on all cores"); at 8192 contacts the work the threads share is ~100 us a step."""
+parallel region costs ~2 us and a step enters four of them (grain pass, touch test, laws,
+gather; docs/performance.md, "One run on all cores"); at 8192 contacts the work the threads
+share is ~100 us a step."""
 
 AUTO_THREADS = 1
 """What ``run.threads: auto`` gives a single run: one thread, because the multi-threaded kernel
-does not pay yet (measured, docs/performance.md "One run on all cores": 2 x 8192 BCCA, 16 382
-contacts, 0.34x on two threads against the serial kernel). Raise it when it does."""
+does not pay yet (measured, docs/performance.md "One run on all cores": 2 x 16384 BCCA, 32 769
+contacts, 0.59x on one thread and 0.17x on two against the serial kernel, at load average
+11-14 on the two cores). Raise it when it does."""
 
 
 def threads_for(setting, auto: int | None = None) -> int:
