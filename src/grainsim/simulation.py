@@ -18,13 +18,15 @@ from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, SPHERE, STEADY_ROWS, Stat
 PARALLEL_CONTACTS = 8192
 """Contacts from which a simulation on several threads runs a chunk with the multi-threaded
 kernel (below, the serial one: the same numbers, see grainsim.kernel.template). Entering a
-parallel region costs ~2 us and a step enters 1 + C / (L B) of them (docs/performance.md,
-"One run on all cores"); at 8192 contacts the work the threads share is ~100 us a step."""
+parallel region costs ~2 us and a step enters four of them (grain pass, touch test, laws,
+gather; docs/performance.md, "One run on all cores"); at 8192 contacts the work the threads
+share is ~100 us a step."""
 
 AUTO_THREADS = 1
 """What ``run.threads: auto`` gives a single run: one thread, because the multi-threaded kernel
-does not pay yet (measured, docs/performance.md "One run on all cores": 2 x 8192 BCCA, 16 382
-contacts, 0.34x on two threads against the serial kernel). Raise it when it does."""
+does not pay yet (measured, docs/performance.md "One run on all cores": 2 x 16384 BCCA, 32 769
+contacts, 0.59x on one thread and 0.17x on two against the serial kernel, at load average
+11-14 on the two cores). Raise it when it does."""
 
 
 def threads_for(setting, auto: int | None = None) -> int:
@@ -35,10 +37,10 @@ def threads_for(setting, auto: int | None = None) -> int:
     return int(setting)
 
 
-LANES_PER_THREAD = 8
-"""Scratch blocks of the multi-threaded contact pass per thread: each parallel region hands
-every thread this many blocks of FORCE_BLOCK contacts (fewer regions per step; the scratch,
-80 KB a block, is read back by the serial sums while still in the L2/L3 cache)."""
+LANES_PER_THREAD = 1
+"""Lanes of the multi-threaded kernel per thread: its parallel loops hand each lane a contiguous
+share of the contacts, of the listed pairs and of the grains, one parallel region per pass and
+step (grainsim.kernel.template.contact_forces_lanes)."""
 
 
 @attrs.define(eq=False)
@@ -170,6 +172,7 @@ class Simulation:
         self.models = kernel_models(scene.models, scene.touch)
         self.kernel = load_kernel(self.models, scene.touch, profile, dimensions=self.dimensions)
         self._parallel = None
+        self._work = None
         self.ledger = Ledger(self.models)
         n_slots = max(len(model.slots) for model in self.models)
         n_grains = len(scene.radius)
@@ -259,6 +262,7 @@ class Simulation:
                 int(nsteps), self.dt, self.skin, s.pos, s.vel, s.frc, s.phi, s.rot, s.omega, s.trq, s.radius,
                 s.inv_mass, s.inv_inertia, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, g, sd, s.gcont,
                 s.gn, s.nli, s.nlj, s.posref, s.cells, s.counts, s.clock, self.mdata,
+                *(self._lane_work(s) if parallel else ()),
             )
 
         self._retrying(chunk)
@@ -274,6 +278,15 @@ class Simulation:
                 np.zeros((self.lanes, STEADY_ROWS, FORCE_BLOCK)),
             )
         return self._parallel
+
+    def _lane_work(self, s):
+        """The multi-threaded kernel's per-contact results (``cforce``) and per-lane lists
+        (``lwork``), sized to the state's capacities (which grow), kept between chunks."""
+        rows = self._parallel[0].F_ROWS
+        work = self._work
+        if work is None or work[0].shape[0] != s.ci.shape[0] or work[1].shape[0] != 2 * self.lanes + s.nli.shape[0]:
+            work = self._work = (np.zeros((s.ci.shape[0], rows)), np.zeros(2 * self.lanes + s.nli.shape[0], np.int64))
+        return work
 
     @property
     def time(self) -> float:
