@@ -1,13 +1,13 @@
 """Collision-compacted aggregates in 2D and 3D: structure beside the BCCA of the same hierarchy.
 
-    python benchmarks/compacted3d.py [--grains 256] [--velocities 1 5] [--seeds 3]
+    python benchmarks/compacted3d.py [--grains 256] [--velocities 1 5] [--seeds 3] [--dimensions 2 3]
 
-For each growth velocity Vg and dimensions 2 and 3, the mean over seeds 1 .. --seeds of the
-aggregate's contacts per grain, Rg / R and fractal dimension from its own hierarchy
-(:func:`grainsim.aggregates.hierarchical_fractal_dimension` over the clusters of 8 grains and
-more: a compacted aggregate keeps BCCA's grain order) and of its CPU seconds, made without
-the cache; beside them the
-same for BCCA (first-touch merges, Vg -> 0) of the same size. A first, untimed, 4-grain
+For each growth velocity Vg and each of --dimensions, the mean over seeds 1 .. --seeds (with
+its standard error and the per-seed values) of the aggregate's contacts per grain, Rg / R and
+fractal dimension from its own hierarchy (:func:`grainsim.aggregates.hierarchical_fractal_dimension`
+over the clusters of 8 grains and more: a compacted aggregate keeps BCCA's grain order) and of
+its CPU seconds, made without the cache; beside them the same for BCCA (first-touch merges,
+Vg -> 0) of the same size. A first, untimed, 4-grain
 aggregate in each dimension compiles (or loads) the kernels. Prints JSON with the machine.
 """
 
@@ -30,9 +30,16 @@ SMALLEST_CLUSTER = 8
 
 
 def means(aggregates, seconds) -> dict:
+    """Mean over the aggregates of each of KEYS, its standard error and the per-seed values
+    (one aggregate's Rg is dominated by its last merge: the spread decides what a mean shows)."""
     rows = [{**info(agg), "fractal_dimension": hierarchical_fractal_dimension(agg, SMALLEST_CLUSTER)}
             for agg in aggregates]
-    out = {key: statistics.fmean(row[key] for row in rows) for key in KEYS}
+    out = {}
+    for key in KEYS:
+        values = [row[key] for row in rows]
+        out[key] = statistics.fmean(values)
+        out[f"{key}_standard_error"] = statistics.stdev(values) / len(values) ** 0.5 if len(values) > 1 else None
+        out[f"{key}_per_seed"] = values
     out["cpu_seconds"] = statistics.fmean(seconds)
     return out
 
@@ -42,11 +49,12 @@ def main() -> None:
     parser.add_argument("--grains", type=int, default=256)
     parser.add_argument("--velocities", type=float, nargs="+", default=[1.0, 5.0])
     parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--dimensions", type=int, nargs="+", default=[2, 3], choices=[2, 3])
     args = parser.parse_args()
     material = Material()
     seeds = range(1, args.seeds + 1)
     results = []
-    for dimensions in (2, 3):
+    for dimensions in args.dimensions:
         compacted(4, 1.0, RADIUS, material, seed=0, dimensions=dimensions)
         rest = 2 * RADIUS - 1.02e-9
         results.append({"dimensions": dimensions, "generator": "bcca",

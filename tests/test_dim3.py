@@ -264,7 +264,7 @@ def test_3d_checkpoint_with_2d_pointers_is_refused(tmp_path):
 @pytest.mark.parametrize("extra, key, message", [
     ({"contacts": {"models": {"rough": {"damping_time": 1e-12}}}}, "contacts.models.rough.damping_time",
      "only its default"),
-    ({"contacts": {"models": {"jkr": {"snap_in": "dissipated"}}}}, "snap_in", "only its default"),
+    ({"contacts": {"models": {"jkr": {"adhesion_hysteresis": 0.1}}}}, "adhesion_hysteresis", "only its default"),
     ({"grains": {"inertia": "disk"}}, "grains.inertia", "2D grain"),
     ({"pair": {"dimensions": 4}}, "pair.dimensions", "one of 2, 3"),
 ])

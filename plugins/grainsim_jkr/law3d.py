@@ -33,6 +33,12 @@ Spring cuts, each landing its displacement on its critical value exactly:
 
 Each books the work of the constant force or torque of its cut spring,
 k xi_c (|xi| - xi_c) and alike, as the 2D law does (grainsim_jkr.law).
+
+``snap_in: dissipated`` is the 2D law's (grainsim_jkr.law, "Snap-in"): ``form``
+books the released energy to ``snap_in`` as well and keeps delta_f - delta_0 in
+the slot OFFSET; ``force_dissipated`` and ``energy_dissipated`` see the normal
+law at delta - OFFSET. The kernel compiles them, and the slot, only for that
+choice (grainsim_jkr.model.law3d_functions).
 """
 
 from __future__ import annotations
@@ -43,13 +49,16 @@ from grainsim.jit import jit
 from grainsim.pointers3 import sliding_displacement, sliding_force, twist_angle, twisting_force
 from grainsim.vectors3 import add, combine, cross, dot, norm, perpendicular, scale, sub, turn_about, turn_towards
 from grainsim_jkr.law import (
-    DC, E_BREAK_COEFF, FC, INV_D0, KR, KT, L_BREAK, L_BROKEN, L_FORM, L_FORMED, L_ROLL, L_SLIDE, N_LEDGER, P_G,
-    P_XI_C, RSTAR, UTC, A0, Y, contact_root, normal_energy, normal_force, set_constants,
+    D0, DC, E_BREAK_COEFF, FC, INV_D0, KR, KT, L_BREAK, L_BROKEN, L_FORM, L_FORMED, L_ROLL, L_SLIDE, L_SNAP, N_LEDGER,
+    P_G, P_SNAP_DISSIPATED, P_XI_C, RSTAR, UTC, A0, Y, contact_root, normal_energy, normal_force, set_constants,
 )
 
 KTW = RSTAR + 1
 """Slot of the twisting stiffness k_tw (after the 2D law's slots up to ``rstar``)."""
 N_SLOTS = KTW + 1
+OFFSET = N_SLOTS
+"""Slot of delta_form - delta_0 of a contact born in equilibrium (``snap_in: dissipated``): compiled
+only for that choice (grainsim_jkr.model.law3d_slots), after the slots every 3D JKR contact has."""
 
 L_TWIST = N_LEDGER
 """Ledger entry ``twisting_friction``, after the 2D law's entries."""
@@ -75,10 +84,18 @@ def form(md, cs, k, ri, rj, dist, rstar_adh):
     cs[RSTAR, k] = ri * rj / (ri + rj)
     a0 = cs[A0, k]
     cs[KTW, k] = TWIST_FACTOR * p[P_G] * a0 * a0 * a0
-    y = contact_root((ri + rj - dist) * cs[INV_D0, k], 0.0)
-    cs[Y, k] = y
+    delta = ri + rj - dist
+    y = contact_root(delta * cs[INV_D0, k], 0.0)
+    released = normal_energy(cs[FC, k], cs[DC, k], y)
     led = md[1]
-    led[L_FORM] -= normal_energy(cs[FC, k], cs[DC, k], y)
+    led[L_FORM] -= released
+    # snap_in: dissipated, as the 2D law's form: born in equilibrium, the energy booked to snap_in.
+    if md[0][P_SNAP_DISSIPATED] != 0.0:
+        cs[OFFSET, k] = delta - cs[D0, k]
+        cs[Y, k] = 1.0
+        led[L_SNAP] += released
+    else:
+        cs[Y, k] = y
     led[L_FORMED] += 1.0
 
 
@@ -147,10 +164,21 @@ def spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, twist):
 def force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
     """Force and torques of contact k (grainsim.contact, "In 3D"); cuts the springs past
     their critical values and breaks the contact past -delta_c."""
+    return force_at(md, cs, k, ri + rj - dist, ri, rj, dist, nc, n1, n2, t1, t2)
+
+
+@jit
+def force_dissipated(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
+    """:func:`force` of a contact born in equilibrium (``snap_in: dissipated``)."""
+    return force_at(md, cs, k, ri + rj - dist - cs[OFFSET, k], ri, rj, dist, nc, n1, n2, t1, t2)
+
+
+@jit(inline="always")
+def force_at(md, cs, k, delta, ri, rj, dist, nc, n1, n2, t1, t2):
+    """:func:`force` with the normal law at overlap ``delta``."""
     led = md[1]
     fc = cs[FC, k]
     dc = cs[DC, k]
-    delta = ri + rj - dist
     if delta < -dc:
         er, es, et = spring_energies(cs, k, ri, rj, nc, n1, n2, t1, t2)
         led[L_BREAK] += E_BREAK_COEFF * fc * dc + er + es + et
@@ -189,8 +217,20 @@ def force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
 @jit
 def energy(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
     """Add the stored normal, rolling, sliding and twisting energies of contact k into md[2]."""
+    energy_at(md, cs, k, ri + rj - dist, ri, rj, nc, n1, n2, t1, t2)
+
+
+@jit
+def energy_dissipated(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
+    """:func:`energy` of a contact born in equilibrium (``snap_in: dissipated``)."""
+    energy_at(md, cs, k, ri + rj - dist - cs[OFFSET, k], ri, rj, nc, n1, n2, t1, t2)
+
+
+@jit(inline="always")
+def energy_at(md, cs, k, delta, ri, rj, nc, n1, n2, t1, t2):
+    """:func:`energy` with the normal law at overlap ``delta``."""
     out = md[2]
-    y = contact_root((ri + rj - dist) * cs[INV_D0, k], cs[Y, k])
+    y = contact_root(delta * cs[INV_D0, k], cs[Y, k])
     out[E_NORMAL] += normal_energy(cs[FC, k], cs[DC, k], y)
     er, es, et = spring_energies(cs, k, ri, rj, nc, n1, n2, t1, t2)
     out[E_ROLLING] += er

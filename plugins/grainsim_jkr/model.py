@@ -236,11 +236,26 @@ def twisting_periods(params: JKRParams, material, radius: float, mass: float, in
     return {"jkr twisting": 2.0 * math.pi / math.sqrt(k_tw * 2.0 / inertia)}
 
 
+DISSIPATED_3D_FUNCTIONS = {role: f"grainsim_jkr.law3d:{role}_dissipated" for role in ("force", "energy")}
+"""The 3D laws of contacts born in equilibrium, which read the normal offset."""
+
+
+def law3d_functions(params: JKRParams, models=None, touch: int = 0) -> dict[str, str]:
+    """The 3D laws these parameters compile in place of the default ones: the offset laws for
+    ``snap_in: dissipated``, none for the default (whose kernel is then the one without the choice)."""
+    return dict(DISSIPATED_3D_FUNCTIONS) if params.snap_in == "dissipated" else {}
+
+
+def law3d_slots(params: JKRParams, models=None, touch: int = 0) -> tuple[str, ...]:
+    """The slot the 3D offset laws need beyond the 3D slots (grainsim_jkr.law3d.OFFSET)."""
+    return ("offset",) if params.snap_in == "dissipated" else ()
+
+
 def unsupported_3d(params: JKRParams) -> list[str]:
-    """The JKR choices the 3D law does not have yet."""
+    """The JKR choices the 3D law does not have yet (the normal losses)."""
     defaults = JKRParams()
     out = []
-    for key in ("snap_in", "damping_time", "adhesion_hysteresis"):
+    for key in ("damping_time", "adhesion_hysteresis"):
         if getattr(params, key) != getattr(defaults, key):
             out.append(f"{key}: only its default ({getattr(defaults, key)!r}) exists in 3D so far")
     return out
@@ -253,6 +268,8 @@ THREE_D = Law3D(
     elastic_modes=("twisting",),
     periods=twisting_periods,
     unsupported=unsupported_3d,
+    compiled_functions=law3d_functions,
+    compiled_slots=law3d_slots,
 )
 """The 3D law: normal, rolling, sliding and twisting on contact pointers (grainsim_jkr.law3d)."""
 

@@ -184,6 +184,16 @@ def twisting_periods(params: RoughParams, material, radius: float, mass: float, 
     return {"rough twisting": 2.0 * math.pi / math.sqrt(k_tw * 2.0 / inertia)}
 
 
+def compiled_functions_3d(params: RoughParams, models, touch: int) -> dict[str, str]:
+    """The 3D JKR laws of the snap-in choice the rough contact runs with (:func:`jkr_params`)."""
+    return jkr.law3d_functions(jkr_params(params, models[touch][1]))
+
+
+def compiled_slots_3d(params: RoughParams, models, touch: int) -> tuple[str, ...]:
+    """The slot those laws need (:func:`grainsim_jkr.model.law3d_slots`)."""
+    return jkr.law3d_slots(jkr_params(params, models[touch][1]))
+
+
 def unsupported_3d(params: RoughParams) -> list[str]:
     """The rough choices the 3D law does not have yet: those the 3D JKR law lacks, when set on
     this model (an inherited one is refused on the JKR touch model)."""
@@ -215,6 +225,8 @@ THREE_D = Law3D(
     elastic_modes=jkr.THREE_D.elastic_modes,
     periods=twisting_periods,
     unsupported=unsupported_3d,
+    compiled_functions=compiled_functions_3d,
+    compiled_slots=compiled_slots_3d,
 )
 """The 3D law: the 3D JKR contact with the rough adhesion, on scar caps (grainsim_rough.law3d)."""
 

@@ -169,6 +169,8 @@ class Law3D:
     yet (a 3D scene with them is refused at load time)."""
     compiled_functions: Callable[..., dict[str, str]] | None = None
     """As :attr:`ContactModel.compiled_functions`, naming 3D functions (the neck's ``shear_lever``)."""
+    compiled_slots: Callable[..., tuple[str, ...]] | None = None
+    """As :attr:`ContactModel.compiled_slots`, after :attr:`slots` (JKR's ``snap_in: dissipated`` offset)."""
 
     def __attrs_post_init__(self):
         missing = {"init", "force", "energy"} - set(self.functions)
@@ -271,7 +273,8 @@ class ContactModel:
         return attrs.evolve(
             self, functions=dict(law.functions), slots=law.slots, ledger=self.ledger[:at] + law.ledger + self.ledger[at:],
             elastic_modes=self.elastic_modes + law.elastic_modes, periods=periods, steady_slot=None,
-            steady_cut=None, compiled_functions=law.compiled_functions, compiled_slots=None, time_step_param=None,
+            steady_cut=None, compiled_functions=law.compiled_functions, compiled_slots=law.compiled_slots,
+            time_step_param=None,
         )
 
     def default_params(self) -> Any:
@@ -288,6 +291,10 @@ class ContactModel:
         functions = {**self.functions, **chosen}
         if "steady_force" in chosen and "steady_plain" not in chosen:
             # The default's common path would not be the chosen law's.
+            functions.pop("steady_plain", None)
+        if "force" in chosen and "steady_force" not in chosen:
+            # Nor would its steady path (a 3D choice of force and energy only): every contact takes force.
+            functions.pop("steady_force", None)
             functions.pop("steady_plain", None)
         return attrs.evolve(self, functions=functions, slots=self.slots + tuple(slots))
 

@@ -7,7 +7,9 @@ equilibrium at the distance where it formed: only the approach velocity
 drives it, so it oscillates about that distance with amplitude v / omega_n,
 omega_n = sqrt(k_n / (m/2)) = 2 pi / T_n, and the kinetic energy never
 exceeds its value before the touch; the ledger books the same
-``contact_formation`` either way and its opposite to ``snap_in``.
+``contact_formation`` either way and its opposite to ``snap_in``. The same in 3D
+(spheres, the 3D law's offset functions), head-on, where the normal spring is the
+2D one.
 """
 
 import math
@@ -24,10 +26,13 @@ R = 0.1e-6
 V = 0.1
 
 
-def touching_pair(snap_in):
+DIMENSIONS = [2, 3]
+
+
+def touching_pair(snap_in, dimensions=2):
     """(distances, kinetic energies) per step over 3 T_n after the grains touch; the books; sim."""
     config = grainsim.load_config({
-        "scene": "pair", "pair": {"velocity": V, "bonded": False, "separation": 2.0005},
+        "scene": "pair", "pair": {"velocity": V, "bonded": False, "separation": 2.0005, "dimensions": dimensions},
         "contacts": {"models": {"jkr": {"snap_in": snap_in}}},
     })
     sim, _ = prepare(config)
@@ -43,8 +48,9 @@ def touching_pair(snap_in):
     return np.array(dists), np.array(kinetic), k0, formed_at, sim
 
 
-def test_motion_puts_the_snap_in_energy_into_motion():
-    dists, kinetic, k0, formed_at, sim = touching_pair("motion")
+@pytest.mark.parametrize("dimensions", DIMENSIONS)
+def test_motion_puts_the_snap_in_energy_into_motion(dimensions):
+    dists, kinetic, k0, formed_at, sim = touching_pair("motion", dimensions)
     books = sim.books()
     released = -books["dissipated"]["contact_formation"]
     assert books["dissipated"]["snap_in"] == 0.0
@@ -56,11 +62,12 @@ def test_motion_puts_the_snap_in_energy_into_motion():
     assert books["balance_error"] * k0 < 2e-3 * released
 
 
-def test_dissipated_contact_oscillates_about_where_it_formed():
+@pytest.mark.parametrize("dimensions", DIMENSIONS)
+def test_dissipated_contact_oscillates_about_where_it_formed(dimensions):
     """Amplitude v / omega_n to 2 %: the spring is the JKR law linearised at equilibrium
     (k_n, exact to first order in the amplitude, 2e-2 delta_0 here) and the maximum is
     sampled once per step (~150 steps per period)."""
-    dists, kinetic, k0, formed_at, sim = touching_pair("dissipated")
+    dists, kinetic, k0, formed_at, sim = touching_pair("dissipated", dimensions)
     books = sim.books()
     released = -books["dissipated"]["contact_formation"]
     assert released > 1000 * k0
@@ -72,3 +79,27 @@ def test_dissipated_contact_oscillates_about_where_it_formed():
     assert 0.5 * (dists.max() + dists.min()) == approx(formed_at, rel=1e-6)
     # Born without force, the contact makes no event error: the books close to Verlet's own error.
     assert books["balance_error"] < 1e-3
+
+
+def test_3d_kernel_compiles_the_offset_laws_only_for_dissipated():
+    """A 3D scene without ``snap_in: dissipated`` compiles no offset law and has no offset slot;
+    with it, JKR and the rough contact (which inherits the choice) compile both offset laws."""
+    from grainsim.contact import kernel_models
+    from grainsim.kernel.codegen import kernel_source
+    from grainsim_jkr.model import MODEL as JKR
+    from grainsim_jkr.model import JKRParams
+    from grainsim_rough.model import MODEL as ROUGH
+    from grainsim_rough.model import RoughParams
+
+    def records(snap_in):
+        models = [(JKR.in_dimensions(3), JKRParams(snap_in=snap_in)), (ROUGH.in_dimensions(3), RoughParams())]
+        return kernel_models(models, 0)
+
+    def source(snap_in):
+        return kernel_source(records(snap_in), 0, dimensions=3)
+
+    assert "_dissipated" not in source("motion")
+    assert all("offset" not in model.slots for model in records("motion"))
+    assert source("dissipated").count("import force_dissipated") == 2
+    assert source("dissipated").count("import energy_dissipated") == 2
+    assert all(model.slots[-1] == "offset" and "steady_force" not in model.functions for model in records("dissipated"))

@@ -324,9 +324,17 @@ def test_grains_brought_back_after_a_neck_broke_touch_rough(mode):
     caps = sim.mdata[ROUGH_ID][3]
     np.testing.assert_allclose(sim.state.cptr[0, :3], caps[0, 0, :3], rtol=0, atol=1e-12)
     np.testing.assert_allclose(sim.state.cptr[0, 3:6], caps[1, 0, :3], rtol=0, atol=1e-12)
+    # Counted as it forms, in the rough model's own contacts_formed (not the JKR touch model's),
+    # as the 2D kernel counts it (test_scene.py): the 3D claim path inits it as model 2.
+    assert model_counts(sim, ROUGH_ID)["contacts_formed"] == 1 and model_counts(sim, 0)["contacts_formed"] == 0
     sim.advance(2000)
     assert sim.books()["counts"]["contacts_formed"] >= 1
     assert_momenta_kept(start, momenta(sim.state), scales)
+
+
+def model_counts(sim, mid):
+    """The ledger entries of model ``mid`` by name (its own, not summed over models)."""
+    return dict(zip((entry.name for entry in sim.models[mid].ledger), sim.mdata[mid][1]))
 
 
 def test_without_rough_no_claim_code_and_no_caps():
@@ -398,5 +406,5 @@ def test_a_3d_config_with_rough_loads_and_runs(tmp_path):
     assert summary["contacts_by_model"] == {"jkr": 1, "rough": 0}
     assert summary["events"]["rough_sites"] == 0 and summary["events"]["contacts_formed"] == 1
     with pytest.raises(ConfigError, match="only its default") as info:
-        load_config({**data, "contacts": {"models": {"rough": {"snap_in": "dissipated"}}}})
-    assert "contacts.models.rough.snap_in" in str(info.value)
+        load_config({**data, "contacts": {"models": {"rough": {"adhesion_hysteresis": 0.1}}}})
+    assert "contacts.models.rough.adhesion_hysteresis" in str(info.value)
