@@ -68,6 +68,35 @@ def test_3d_geometry_puts_the_offset_along_y_and_the_clusters_touch():
     assert facts["rest_residual_R"] < 1e-9
 
 
+def test_3d_geometry_is_the_drawn_collision_seen_turned():
+    """The turn about x that puts the drawn (y, z) offset along +y is a rigid turn of the whole
+    drawn collision about the line of motion: b, moving along -x from the turned placement, first
+    touches a after the same travel (1e-9 R) and at the same pair of grains as from the drawn offset
+    (the draw replayed from the same stream). A turn of the wrong sense or about the wrong centre
+    would place another collision (issue 15: the 3D compacted aggregates at 5 m/s)."""
+    from grainsim.aggregates import bcca
+    from grainsim.aggregates.shots3d import HIT_MARGIN
+    from grainsim.aggregates.touch import first_touch
+    from grainsim.scenes import random_turn
+
+    a, b = bcca(16, R, REST, seed=1, dimensions=3), bcca(16, R, REST, seed=2, dimensions=3)
+    along, reach = np.array([-1.0, 0.0, 0.0]), 2 * R * (1.0 - HIT_MARGIN)
+    for draw in range(8):
+        ta, tb, impact, _ = _geometry3(a, b, 2 * R, try_stream(3, 1, 0, draw))
+        rng = try_stream(3, 1, 0, draw)
+        ra, rb = a.rotated(random_turn(rng, 3)), b.rotated(random_turn(rng, 3))
+        pa, pb = ra.positions - ra.positions.mean(axis=0), rb.positions - rb.positions.mean(axis=0)
+        low = pa[:, 1:].min(axis=0) - pb[:, 1:].max(axis=0) - 2 * R
+        high = pa[:, 1:].max(axis=0) - pb[:, 1:].min(axis=0) + 2 * R
+        while True:
+            drawn = first_touch(pa, pb + [0.0, *(low + rng.uniform(size=2) * (high - low))], along, reach)
+            if np.isfinite(drawn[0]):
+                break
+        qa, qb = ta.positions - ta.positions.mean(axis=0), tb.positions - tb.positions.mean(axis=0)
+        turned = first_touch(qa, qb + [0.0, impact, 0.0], along, reach)
+        assert turned[0] == pytest.approx(drawn[0], abs=1e-9 * R) and turned[1:] == drawn[1:]
+
+
 def test_a_3d_config_takes_compacted_aggregates():
     config = grainsim.load_config({
         "scene": "collision",

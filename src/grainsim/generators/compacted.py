@@ -204,7 +204,7 @@ class _NoProgress:
         pass
 
 
-def _first_clusters(n_grains: int, size: int, setup: MergeSetup, dimensions: int) -> list[Aggregate]:
+def first_clusters(n_grains: int, size: int, setup: MergeSetup, dimensions: int) -> list[Aggregate]:
     """n_grains / size BCCA clusters of ``size`` grains (first-touch merges, contacts at the JKR
     rest distance), each put at rest by relax_to_rest so that no non-contact pair is closer than 2R."""
     from grainsim.aggregates import bcca
@@ -261,9 +261,7 @@ def compacted(
         used, grains lost, simulated time, settled or not, residual
         vibration, wall time).
     """
-    from grainsim.state import SPHERE
-    from grainsim.timestep import choose_time_step, time_unit
-    from grainsim_jkr.model import MODEL, JKRParams, jkr_constants
+    from grainsim_jkr.model import JKRParams, jkr_constants
 
     params = CompactedParams(
         grains=n_grains, growth_velocity=growth_velocity, xi_c=xi_c, seed=seed, dt_factor=dt_factor,
@@ -275,30 +273,11 @@ def compacted(
     progress = progress or _NoProgress()
     wall0, cpu0 = time.perf_counter(), time.process_time()
     jkr = JKRParams(xi_c=params.xi_c)
-    # The 3D record's periods (its twisting spring among them) choose the 3D time step.
-    models = [(MODEL.in_dimensions(dimensions), jkr)]
-    mass = material.grain_mass(radius)
-    # Growth collisions are between spheres whatever a run's grains.inertia: the aggregate
-    # (and its cache file) depends on the generator's parameters only.
-    dt, _, _ = choose_time_step(models, material, radius, mass, SPHERE * mass * radius**2, params.dt_factor)
-    unit = time_unit(material, radius)
-    setup = MergeSetup(
-        radius=radius,
-        material=material,
-        models=models,
-        dt=dt,
-        time_unit=unit,
-        growth_velocity=params.growth_velocity,
-        max_steps=max(1, math.ceil(params.max_time * unit / dt)),
-        check_steps=max(1, math.ceil(CHECK_INTERVAL_TN * unit / dt)),
-        rest_distance=MODEL.rest_distance(jkr, material, radius, radius),
-        seed=seed,
-        retries=params.retries,
-        fallback=params.fallback,
-    )
+    setup = merge_setup(params, radius, material, seed, dimensions)
+    dt, unit = setup.dt, setup.time_unit
     levels = []
     first = min(n_grains, params.dem_from)
-    clusters = _first_clusters(n_grains, first, setup, dimensions)
+    clusters = first_clusters(n_grains, first, setup, dimensions)
     level = first.bit_length() - 1
     while len(clusters) > 1:
         level += 1
@@ -338,6 +317,38 @@ def compacted(
         }
     )
     return attrs.evolve(final, provenance=provenance)
+
+
+def merge_setup(params: CompactedParams, radius: float, material, seed: int, dimensions: int = 2) -> MergeSetup:
+    """What every merge of one aggregate shares: the JKR growth contact in ``dimensions``, its time
+    step, the settle checks and the completion rule of ``params`` (the first clusters and the
+    merges of :func:`compacted` take it; ``benchmarks/compacted_merges.py`` replays them)."""
+    from grainsim.state import SPHERE
+    from grainsim.timestep import choose_time_step, time_unit
+    from grainsim_jkr.model import MODEL, JKRParams
+
+    jkr = JKRParams(xi_c=params.xi_c)
+    # The 3D record's periods (its twisting spring among them) choose the 3D time step.
+    models = [(MODEL.in_dimensions(dimensions), jkr)]
+    mass = material.grain_mass(radius)
+    # Growth collisions are between spheres whatever a run's grains.inertia: the aggregate
+    # (and its cache file) depends on the generator's parameters only.
+    dt, _, _ = choose_time_step(models, material, radius, mass, SPHERE * mass * radius**2, params.dt_factor)
+    unit = time_unit(material, radius)
+    return MergeSetup(
+        radius=radius,
+        material=material,
+        models=models,
+        dt=dt,
+        time_unit=unit,
+        growth_velocity=params.growth_velocity,
+        max_steps=max(1, math.ceil(params.max_time * unit / dt)),
+        check_steps=max(1, math.ceil(CHECK_INTERVAL_TN * unit / dt)),
+        rest_distance=MODEL.rest_distance(jkr, material, radius, radius),
+        seed=seed,
+        retries=params.retries,
+        fallback=params.fallback,
+    )
 
 
 def _energy_ratio(velocity: float, mass: float, e_roll: float) -> float:
