@@ -168,14 +168,22 @@ def form(md, cs, k, ri, rj, dist, rstar_adh):
     """
     set_constants(cs, k, md[0], rstar_adh)
     cs[RSTAR, k] = ri * rj / (ri + rj)
-    delta = ri + rj - dist
+    cs[COS_D, k], cs[SIN_D, k], cs[INV_H, k] = cut_constants(ri, rj, cs[RSTAR, k], md[0][P_XI_C])
+    born(md, cs, k, ri + rj - dist, OFFSET)
+
+
+@jit(inline="always")
+def born(md, cs, k, delta, offset_slot):
+    """The normal state of contact k formed at overlap delta, and its books: the released
+    energy to ``contact_formation`` (negative); with ``snap_in: dissipated`` (module docstring)
+    born in equilibrium, delta - delta_0 kept in ``offset_slot`` and the energy booked to
+    ``snap_in`` as well. Shared with the 3D law, whose offset slot is another."""
     y = contact_root(delta * cs[INV_D0, k], 0.0)
     released = normal_energy(cs[FC, k], cs[DC, k], y)
-    cs[COS_D, k], cs[SIN_D, k], cs[INV_H, k] = cut_constants(ri, rj, cs[RSTAR, k], md[0][P_XI_C])
     led = md[1]
     led[L_FORM] -= released
     if md[0][P_SNAP_DISSIPATED] != 0.0:
-        cs[OFFSET, k] = delta - cs[D0, k]
+        cs[offset_slot, k] = delta - cs[D0, k]
         cs[Y, k] = 1.0
         led[L_SNAP] += released
     else:

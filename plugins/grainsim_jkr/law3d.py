@@ -49,8 +49,8 @@ from grainsim.jit import jit
 from grainsim.pointers3 import sliding_displacement, sliding_force, twist_angle, twisting_force
 from grainsim.vectors3 import add, combine, cross, dot, norm, perpendicular, scale, sub, turn_about, turn_towards
 from grainsim_jkr.law import (
-    D0, DC, E_BREAK_COEFF, FC, INV_D0, KR, KT, L_BREAK, L_BROKEN, L_FORM, L_FORMED, L_ROLL, L_SLIDE, L_SNAP, N_LEDGER,
-    P_G, P_SNAP_DISSIPATED, P_XI_C, RSTAR, UTC, A0, Y, contact_root, normal_energy, normal_force, set_constants,
+    DC, E_BREAK_COEFF, FC, INV_D0, KR, KT, L_BREAK, L_BROKEN, L_ROLL, L_SLIDE, N_LEDGER, P_G, P_XI_C, RSTAR, UTC,
+    A0, Y, born, contact_root, normal_energy, normal_force, set_constants,
 )
 
 KTW = RSTAR + 1
@@ -84,19 +84,7 @@ def form(md, cs, k, ri, rj, dist, rstar_adh):
     cs[RSTAR, k] = ri * rj / (ri + rj)
     a0 = cs[A0, k]
     cs[KTW, k] = TWIST_FACTOR * p[P_G] * a0 * a0 * a0
-    delta = ri + rj - dist
-    y = contact_root(delta * cs[INV_D0, k], 0.0)
-    released = normal_energy(cs[FC, k], cs[DC, k], y)
-    led = md[1]
-    led[L_FORM] -= released
-    # snap_in: dissipated, as the 2D law's form: born in equilibrium, the energy booked to snap_in.
-    if md[0][P_SNAP_DISSIPATED] != 0.0:
-        cs[OFFSET, k] = delta - cs[D0, k]
-        cs[Y, k] = 1.0
-        led[L_SNAP] += released
-    else:
-        cs[Y, k] = y
-    led[L_FORMED] += 1.0
+    born(md, cs, k, ri + rj - dist, OFFSET)
 
 
 @jit
