@@ -18,7 +18,9 @@ the first new ones) and measures:
 * steps per T_n (T_n / dt) and, from the median, CPU and wall seconds per simulated T_n;
 * the peak resident size of the subprocess (``ru_maxrss``), its bytes per grain, and bytes per
   grain above the smallest size's peak (what a grain adds, the interpreter, numba and the
-  compiled kernel left out);
+  compiled kernel left out); and by phase (``memory_by_phase``: the peak and the resident
+  size after generation, set-up, the first chunk, the timed chunks and a checkpoint written
+  to a temporary directory), so that the phase that sets the peak shows;
 * with the default placement (``gap_from: extents``, 0.5 R), how far the aggregates would
   travel before they touch, in R and in steps.
 
@@ -33,6 +35,7 @@ import resource
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -41,10 +44,17 @@ from common import machine, standard_config
 GAP_R = 0.05
 
 
+def resident_bytes() -> int:
+    """The process's resident size now (Linux: /proc/self/statm)."""
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * resource.getpagesize()
+
+
 def measure_one(grains: int, sintered: bool, steps: int, repeats: int, velocity: float) -> dict:
     """The row of one size and scene, measured in this process."""
     import numpy as np
 
+    from grainsim import checkpoint
     from grainsim.aggregates import bcca
     from grainsim.aggregates.touch import first_touch
     from grainsim.api import prepare
@@ -58,6 +68,13 @@ def measure_one(grains: int, sintered: bool, steps: int, repeats: int, velocity:
     bcca(grains, radius, 2 * radius, 1)
     generation = time.process_time() - t0
 
+    phases = {}
+
+    def phase(name):
+        phases[name] = {"peak_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+                        "resident_bytes": resident_bytes()}
+
+    phase("generation")
     t0, w0 = time.process_time(), time.perf_counter()
     sim, _ = prepare(config, threads=1)
     setup_cpu, setup_wall = time.process_time() - t0, time.perf_counter() - w0
@@ -70,13 +87,26 @@ def measure_one(grains: int, sintered: bool, steps: int, repeats: int, velocity:
     s, _, _ = first_touch(pos[groups == 0], pos[groups == 1], np.array([-1.0, 0.0]), 2.0 * r[0])
     extents_travel = s + (GAP_R * radius - extents_gap)
 
+    phase("setup")
     sim.advance(10)
+    phase("first chunk")
     cpu, wall = [], []
     for _ in range(repeats):
         t0, w0 = time.process_time(), time.perf_counter()
         sim.advance(steps)
         cpu.append((time.process_time() - t0) / steps)
         wall.append((time.perf_counter() - w0) / steps)
+    phase("timed chunks")
+    with tempfile.TemporaryDirectory() as out:
+        state, ledger, extras = sim.snapshot(copy=False)
+        record = checkpoint.RunRecord(state=state, ledger=ledger, extras=extras, reference_energy=0.0,
+                                      initial_kinetic=0.0, energy_scale=0.0, wall_seconds=0.0, phase_seconds={},
+                                      observers={})
+        checkpoint.write(Path(out) / checkpoint.CHECKPOINT, record, config.digest())
+    phase("checkpoint")
+    t0, w0 = time.process_time(), time.perf_counter()
+    sim.restart.save(*sim.snapshot(copy=False))  # what every chunk pays for its restart copy
+    save_cpu, save_wall = time.process_time() - t0, time.perf_counter() - w0
     per_step_cpu, per_step_wall = statistics.median(cpu), statistics.median(wall)
     steps_per_tn = time_unit(config.material, radius) / sim.dt
     groups_of = sim.scene.groups
@@ -101,6 +131,9 @@ def measure_one(grains: int, sintered: bool, steps: int, repeats: int, velocity:
         "extents_gap_travel_R": extents_travel / radius,
         "extents_gap_travel_steps": extents_travel / velocity / sim.dt,
         "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+        "memory_by_phase": phases,
+        "restart_copy": {"spilled": sim.restart.spilled, "buffers_made": sim.restart.allocations,
+                         "save_cpu_s": save_cpu, "save_wall_s": save_wall},
     }
 
 

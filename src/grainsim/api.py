@@ -136,7 +136,7 @@ class Run:
                 self._guard_energy()
                 t = self.clock.add("energy guard", t)
                 if next_checkpoint and sim.state.steps >= next_checkpoint:
-                    self.write_checkpoint(CHECKPOINT, sim.snapshot())
+                    self.write_checkpoint(CHECKPOINT, sim.snapshot(copy=False))
                     next_checkpoint += checkpoint_steps
                     t = self.clock.add("checkpoints", t)
                 stop = next((o for o in self.observers if o.should_stop(sim, self.context)), None)

@@ -81,7 +81,8 @@ class RunRecord:
 
 
 def _digest(array: np.ndarray) -> str:
-    return hashlib.sha256(np.ascontiguousarray(array).tobytes()).hexdigest()
+    # The array's own buffer: no copy of a large state (a checkpoint is written mid-run).
+    return hashlib.sha256(np.ascontiguousarray(array).reshape(-1).view(np.uint8)).hexdigest()
 
 
 def _encode(value, arrays: dict):

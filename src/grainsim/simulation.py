@@ -13,6 +13,7 @@ from grainsim.errors import InputError, SimulationError
 from grainsim.kernel import status as st
 from grainsim.kernel.codegen import load_kernel
 from grainsim.ledger import Ledger
+from grainsim.restart import RestartCopy
 from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, SPHERE, STEADY_ROWS, State
 
 PARALLEL_CONTACTS = 8192
@@ -171,6 +172,8 @@ class Simulation:
         self.kernel = load_kernel(self.models, scene.touch, profile, dimensions=self.dimensions)
         self._parallel = None
         self.ledger = Ledger(self.models)
+        self.restart = RestartCopy()
+        """The state the current kernel call started from (grainsim.restart)."""
         n_slots = max(len(model.slots) for model in self.models)
         n_grains = len(scene.radius)
         self.state = State.empty(
@@ -198,9 +201,14 @@ class Simulation:
         )
         self.ledger.start(self.state, self.kernel, self.mdata)
 
-    def snapshot(self):
-        """A copy of everything the run needs to continue: state, ledger, model arrays."""
-        return self.state.copy(), self.ledger.values.copy(), [a.copy() for extra in self.extras for a in extra]
+    def snapshot(self, copy: bool = True):
+        """Everything the run needs to continue: state, ledger, model arrays. A copy; with
+        ``copy=False`` the simulation's own arrays, for a caller that only reads them before
+        the next chunk (a checkpoint being written)."""
+        extras = [a for extra in self.extras for a in extra]
+        if not copy:
+            return self.state, self.ledger.values, extras
+        return self.state.copy(), self.ledger.values.copy(), [a.copy() for a in extras]
 
     def restore_snapshot(self, snapshot) -> None:
         """Continue from a :meth:`snapshot` (bit-identical to never having stopped)."""
@@ -212,18 +220,24 @@ class Simulation:
             np.copyto(array, saved)
 
     def _retrying(self, call):
-        """Run a kernel call, enlarging whatever overflowed and starting over."""
-        snapshot = self.snapshot()
+        """Run a kernel call; when it overflows a table, go back to where it started, enlarge
+        the table and start over; when it fails, go back and raise with a copy of that start.
+        Where it started is kept in the reused :class:`grainsim.restart.RestartCopy`."""
+        live = self.snapshot(copy=False)
+        self.restart.save(*live)
         while True:
             result = call(self.state)
             code = result[0] if isinstance(result, tuple) else result
             if code in st.GROWABLE:
-                self.restore_snapshot(snapshot)
+                self.restart.restore(*live)
                 self.state.grow(st.GROWABLE[code])
-                snapshot = (self.state.copy(),) + snapshot[1:]
+                live = self.snapshot(copy=False)
+                self.restart.save(*live)
                 continue
             if code == st.NON_FINITE:
-                raise SimulationError(self._describe_non_finite(), snapshot)
+                message = self._describe_non_finite()
+                self.restart.restore(*live)
+                raise SimulationError(message, self.snapshot())
             return result
 
     def _describe_non_finite(self) -> str:
