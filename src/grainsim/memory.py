@@ -11,9 +11,11 @@ BYTES_PER_GRAIN = 4096
 docs/performance.md, "Large collisions"): the state holds 0.6 KB per grain (12 float64
 grain arrays, contact tables at 1.5 x max(initial contacts, grains), per-grain contact
 lists, neighbour list, cell table), and a BCCA collision's peak resident size grows by
-1.2 KB per grain (the state, the copy a chunk restarts from, the scene); the rest is room
-for the tables to double (denser scenes, compaction) and for the construction of other
-aggregates."""
+0.8 KB per grain at 2 x 131 072 grains (the state, the scene, what the set-up left; the copy
+a chunk restarts from is in a temporary file there) and by up to 1.2 KB per grain at smaller
+sizes (that copy, ~0.35 KB per grain, kept in memory below grainsim.restart.SPILL_BYTES); the
+rest is room for the tables to double (denser scenes, compaction) and for the construction of
+other aggregates."""
 
 
 def _meminfo_available() -> int | None:

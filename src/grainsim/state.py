@@ -205,8 +205,8 @@ class State:
         return np.stack([self.ci[:m], self.cj[:m]], axis=1)
 
     def copy(self) -> "State":
-        """A copy (the snapshot a chunk is rerun from): every array the kernel reads copied, the
-        grains' sizes and the hash table's scratch (:data:`SHARED`) shared."""
+        """A copy (:meth:`grainsim.simulation.Simulation.snapshot`): every array the kernel reads
+        copied, the grains' sizes and the hash table's scratch (:data:`SHARED`) shared."""
         return State(**{f.name: _copied(f.name, getattr(self, f.name)) for f in attrs.fields(State)})
 
     def restore(self, other: "State") -> None:
