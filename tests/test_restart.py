@@ -2,6 +2,7 @@
 and enough to rerun an overflowing chunk bit-identically and to report a failed one."""
 
 import tracemalloc
+from pathlib import Path
 
 import attrs
 import numpy as np
@@ -38,11 +39,18 @@ def _same(a, b):
     return all(np.array_equal(x, y) for x, y in zip(_live(a), _live(b), strict=True))
 
 
-@pytest.mark.parametrize("where", WHERE)
-def test_overflowing_chunks_rerun_bit_identically(monkeypatch, where):
+COLLISION_3D = (Path(__file__).parent.parent / "configs" / "3d" / "bcca_nonsintered.yaml",
+                ["collision.aggregates=[{generator: bcca, grains: 32}]", "collision.velocity=40"])
+
+
+@pytest.mark.parametrize(("dimensions", "where"), [(2, "memory"), (2, "file"), (3, "file")])
+def test_overflowing_chunks_rerun_bit_identically(monkeypatch, dimensions, where):
     """Tables of one entry overflow in the set-up and in the chunks: every time the chunk goes
     back to its start, grows the table and runs again; the run ends as one that never did."""
-    config = grainsim.load_config(COLLISION)
+    if dimensions == 2:
+        config = grainsim.load_config(COLLISION)
+    else:
+        config = grainsim.load_config(COLLISION_3D[0], overrides=COLLISION_3D[1])
     reference = prepare(config)[0]
     reference.advance(3000)
 
@@ -58,6 +66,7 @@ def test_overflowing_chunks_rerun_bit_identically(monkeypatch, where):
         sim.advance(1000)
     assert sim.restart.spilled == (where == "file")
     assert len(sim.state.ci) > 24 and sim.state.gcont.shape[1] > 1  # it did grow
+    assert sim.state.n_contacts == reference.state.n_contacts
     assert _same(sim.state, reference.state)
 
 

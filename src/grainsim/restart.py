@@ -22,18 +22,18 @@ import tempfile
 import attrs
 import numpy as np
 
+from grainsim.kernel.template import N_CONTACTS, N_PAIRS
 from grainsim.state import CONTACT_AXIS, SHARED, State
 
 SPILL_BYTES = 16 * 2**20
-"""Copies larger than this go to a temporary file (from ~2 x 25 000 grains of a BCCA collision).
-Writing it costs ~1 % of a chunk of 1000 steps there (docs/performance.md, "Large collisions");
-below it the copy stays in memory, where it costs less than the chunk's first step."""
+"""Copies larger than this go to a temporary file (from ~2 x 23 000 grains of a BCCA collision,
+~360 bytes per grain). Writing it costs 0.1 % of a chunk of 1000 steps at 2 x 131 072 grains
+(docs/performance.md, "Large collisions"); below it the copy stays in memory."""
 
 NOT_KEPT = set(SHARED) | {"cgeom", "csteady"}
 """State fields a chunk never needs back: constant, or rewritten before they are read."""
 
 PAIR_ARRAYS = ("nli", "nlj")
-N_CONTACTS, N_PAIRS = 0, 1  # rows of State.counts (grainsim.kernel.template)
 HEADROOM = 1.25
 """The in-memory buffer's room over the copy it is made for, so that a collision whose contacts
 grow does not make it again at every chunk."""
@@ -41,7 +41,8 @@ grow does not make it again at every chunk."""
 
 def _bytes(array: np.ndarray) -> np.ndarray:
     """A flat uint8 view of a contiguous array (a view: writing it writes the array)."""
-    assert array.flags.c_contiguous
+    if not array.flags.c_contiguous:
+        raise ValueError("the restart copy keeps contiguous arrays only (a reshape would copy this one)")
     return array.reshape(-1).view(np.uint8)
 
 
