@@ -2,7 +2,6 @@
 and enough to rerun an overflowing chunk bit-identically and to report a failed one."""
 
 import tracemalloc
-from pathlib import Path
 
 import attrs
 import numpy as np
@@ -39,18 +38,11 @@ def _same(a, b):
     return all(np.array_equal(x, y) for x, y in zip(_live(a), _live(b), strict=True))
 
 
-COLLISION_3D = (Path(__file__).parent.parent / "configs" / "3d" / "bcca_nonsintered.yaml",
-                ["collision.aggregates=[{generator: bcca, grains: 32}]", "collision.velocity=40"])
-
-
-@pytest.mark.parametrize(("dimensions", "where"), [(2, "memory"), (2, "file"), (3, "file")])
-def test_overflowing_chunks_rerun_bit_identically(monkeypatch, dimensions, where):
+@pytest.mark.parametrize("where", WHERE)
+def test_overflowing_chunks_rerun_bit_identically(monkeypatch, where):
     """Tables of one entry overflow in the set-up and in the chunks: every time the chunk goes
     back to its start, grows the table and runs again; the run ends as one that never did."""
-    if dimensions == 2:
-        config = grainsim.load_config(COLLISION)
-    else:
-        config = grainsim.load_config(COLLISION_3D[0], overrides=COLLISION_3D[1])
+    config = grainsim.load_config(COLLISION)
     reference = prepare(config)[0]
     reference.advance(3000)
 

@@ -40,30 +40,34 @@ grow does not make it again at every chunk."""
 
 
 def _bytes(array: np.ndarray) -> np.ndarray:
-    """A flat uint8 view of a contiguous array (a view: writing it writes the array)."""
-    if not array.flags.c_contiguous:
-        raise ValueError("the restart copy keeps contiguous arrays only (a reshape would copy this one)")
+    """A flat uint8 view of a C-contiguous array (writing it writes the array)."""
     return array.reshape(-1).view(np.uint8)
 
 
+def _saved_bytes(array: np.ndarray) -> np.ndarray:
+    """The bytes of an array in C order: a view when it is C-contiguous, else a copy (a state
+    made from Fortran-ordered input keeps that order)."""
+    return _bytes(np.ascontiguousarray(array))
+
+
 def _pieces(state: State, ledger_values: np.ndarray, extras: list) -> list[np.ndarray]:
-    """Byte views of everything a chunk may change, ``counts`` first (it sizes the rest)."""
+    """Views of everything a chunk may change, ``counts`` first (it sizes the rest)."""
     contacts, pairs = int(state.counts[N_CONTACTS]), int(state.counts[N_PAIRS])
-    out = [_bytes(state.counts)]
+    out = [state.counts]
     for field in attrs.fields(State):
         name = field.name
         if name in NOT_KEPT or name == "counts":
             continue
         array = getattr(state, name)
         if name in PAIR_ARRAYS:
-            out.append(_bytes(array[:pairs]))
+            out.append(array[:pairs])
         elif CONTACT_AXIS.get(name) == 0:
-            out.append(_bytes(array[:contacts]))
+            out.append(array[:contacts])
         elif CONTACT_AXIS.get(name) == 1:
-            out += [_bytes(row[:contacts]) for row in array]
+            out += [row[:contacts] for row in array]
         else:
-            out.append(_bytes(array))
-    return out + [_bytes(ledger_values)] + [_bytes(a) for a in extras]
+            out.append(array)
+    return out + [ledger_values] + list(extras)
 
 
 class RestartCopy:
@@ -82,7 +86,7 @@ class RestartCopy:
 
     def save(self, state: State, ledger_values: np.ndarray, extras: list) -> None:
         """Keep what a chunk starting now may change."""
-        pieces = _pieces(state, ledger_values, extras)
+        pieces = [_saved_bytes(p) for p in _pieces(state, ledger_values, extras)]
         self._size = sum(p.size for p in pieces)
         self.spilled = self._size > self.spill_bytes
         if self.spilled:
@@ -108,17 +112,22 @@ class RestartCopy:
         self._offset = 0
         if self.spilled:
             self._file.seek(0)
-        self._read(_bytes(state.counts))
+        self._read(state.counts)
         for piece in _pieces(state, ledger_values, extras)[1:]:
             self._read(piece)
 
-    def _read(self, piece: np.ndarray) -> None:
+    def _read(self, array: np.ndarray) -> None:
+        """Fill ``array`` with the next saved bytes."""
+        contiguous = array.flags.c_contiguous
+        piece = _bytes(array) if contiguous else np.empty(array.nbytes, dtype=np.uint8)
         if self.spilled:
             if self._file.readinto(piece) != piece.size:
                 raise OSError(f"the restart copy in {self._file.name} was cut short")
         else:
             piece[:] = self._buffer[self._offset: self._offset + piece.size]
         self._offset += piece.size
+        if not contiguous:
+            array[...] = piece.view(array.dtype).reshape(array.shape)
 
     def close(self) -> None:
         """Let go of the buffer and the file."""
