@@ -42,13 +42,16 @@ def _target(spec: str):
 
 
 def _replace_block(source: str, name: str, body: list[str]) -> str:
+    """``source`` with every block between the markers of ``name`` replaced by ``body``."""
     start = f"# <generated:{name}>"
     end = f"# </generated:{name}>"
-    head, rest = source.split(start, 1)
-    _, tail = rest.split(end, 1)
-    indent = head[head.rfind("\n") + 1 :]
-    lines = [start] + body + [end]
-    return head + ("\n" + indent).join(lines) + tail
+    parts = source.split(start)
+    out = parts[0]
+    for part in parts[1:]:
+        _, tail = part.split(end, 1)
+        indent = out[out.rfind("\n") + 1 :]
+        out += ("\n" + indent).join([start] + body + [end]) + tail
+    return out
 
 
 def _dispatch(models, call: str, returns: bool) -> list[str]:
@@ -128,6 +131,43 @@ def _steady_loops(models) -> list[str]:
     if any("columns" in line for line in lines):
         lines.insert(0, "columns = cgeom[G_COLUMNS].view(np.int64)")
     return lines or ["pass"]
+
+
+def _steady_loops3(models) -> list[str]:
+    """The 3D kernel's steady loops (grainsim.kernel.template3d.steady_forces): one per model with
+    a 3D ``steady_force``, over the whole block; when the scene has several models, skipped for a
+    block without the model's contacts, over their columns only when they are a minority, else
+    masked by the model."""
+    lines = []
+    several = len(models) > 1
+    for i, model in enumerate(models):
+        if not model.has("steady_force"):
+            continue
+        body = [
+            "ri, rj, dist, nc, n1, n2, t1, t2 = column(geom, b)",
+            f"f, m1, m2, handled, value = steady_force_{i}(mdata[{i}], cstate, k, ri, rj, dist, nc, n1, n2, t1, t2)",
+            "put_steady(steady, b, f, m1, m2, handled, value)",
+        ]
+        # k unsigned, as in 2D: a signed index gets numba's wraparound, which LLVM cannot vectorise.
+        loop = ["for b in range(stop - start):", "    k = np.uint64(start + b)"]
+        if not several:
+            lines += loop + _indented(body, 1)
+            continue
+        # As in 2D, a model with few of the block's contacts loops over their columns only
+        # (the JKR contacts among a sintered aggregate's necks), else masked over the block.
+        lines += [f"if present & {1 << i}:"] + _indented([
+            f"few = model_columns(cmodel, start, stop, {i}, columns, steady, False)",
+            "if few * MINORITY < stop - start:",
+            "    for c in range(few):",
+            "        b = columns[c]",
+            "        k = np.uint64(start + b)",
+            *_indented(body, 2),
+            "else:",
+            *_indented(loop + [f"    if cmodel[k] == {i}:"] + _indented(body, 2), 1),
+        ], 1)
+    if several:
+        lines.insert(0, "columns = steady[S_ROWS * BLOCK : (S_ROWS + 1) * BLOCK].view(np.int64)")
+    return lines
 
 
 def _steady_books(models) -> list[str]:
@@ -211,16 +251,32 @@ def kernel_source(models, touch: int, profile: bool = False, parallel: bool = Fa
     """The kernel module specialised to ``models`` (ids are their positions);
     ``profile``: with phase clocks (see grainsim.kernel.clock); ``parallel``: the
     multi-threaded variant (see grainsim.kernel.template); ``dimensions`` 3: the
-    3D kernel (grainsim.kernel.template3d, which has neither variant yet)."""
+    3D kernel (grainsim.kernel.template3d, which has neither variant yet), with the
+    steady pass when a model has a 3D ``steady_force``."""
     if dimensions == 3:
         if profile or parallel:
             raise ValueError("the 3D kernel has no profiling or multi-threaded variant yet")
-        return _model_calls(inspect.getsource(template3d), models, touch, [], 3)
+        source = _model_calls(inspect.getsource(template3d), models, touch, [], 3)
+        if not any(model.has("steady_force") for model in models):
+            return source
+        source = _replace_block(source, "steady_loops", _steady_loops3(models))
+        source = _replace_block(source, "steady_slot", _steady_slots(models))
+        return _replace_block(source, "contact_pass", ["contact_pass = contact_forces_steady"])
     source = inspect.getsource(template)
     if parallel:
         for mark, decorator in PARALLEL.items():
             source = source.replace(mark + "\n", decorator + "\n")
-        source = _replace_block(source, "contact_pass", ["contact_pass = contact_forces_lanes"])
+        source = _replace_block(source, "lane_work", ["cforce, lwork,"])
+        source = _replace_block(source, "formation", [
+            "status = form_contacts_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts,",
+            "                             mdata, lwork)",
+        ])
+        source = _replace_block(source, "contact_pass", [
+            "return contact_forces_lanes(",
+            "    pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj,",
+            "    counts, clock, mdata, cforce, lwork,",
+            ")",
+        ])
     if profile:
         source = _replace_block(source, "tick", [
             "now = cycles()", "clock[phase] += now - clock[LAST]", "clock[LAST] = now",
