@@ -9,7 +9,8 @@ here. Regenerate them only for a change that is meant to alter 2D numbers.
 
 The kernel-source digests were re-derived for issue 14 item 4 (the multi-threaded
 kernel's new passes and the generated call blocks of ``compute_forces`` changed the
-template's text); the run digests were kept: the serial kernel's numbers did not move.
+template's text), and again when the re-listing of a broken contact's pair became a helper
+shared with the 3D template; the run digests were kept: the serial kernel's numbers did not move.
 """
 
 import hashlib
@@ -32,7 +33,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "bb3b0d5fba5b45e23f24835f7f4ce116", "collision": "5368c2a71f076b17c633da18d1765177"}
+KERNELS = {"pair": "b7e9a10062504776ca8a66dde00fdff5", "collision": "4f024ba31583b5346a874d7d67763955"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

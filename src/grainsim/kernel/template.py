@@ -262,6 +262,18 @@ def remove_contact(k, ci, cj, cmodel, cptr, cstate, gcont, gn, counts):
 
 
 @jit(inline="always")
+def list_pair_again(i, j, nli, nlj, counts):
+    """List the pair of a contact that broke: it may touch again before the next rebuild."""
+    q = counts[N_PAIRS]
+    if q >= nli.shape[0]:
+        return PAIRS_FULL
+    nli[q] = i
+    nlj[q] = j
+    counts[N_PAIRS] = q + 1
+    return OK
+
+
+@jit(inline="always")
 def touching(pos, radius, i, j):
     """Whether grains i and j touch (delta >= 0): (touch, dx, dy, d2)."""
     dx = pos[i, 0] - pos[j, 0]
@@ -646,13 +658,9 @@ def full_laws(
             on_break(mdata, cmodel[k], cstate, k, i, j, radius[i], radius[j],
                      math.atan2(cptr[k, 1], cptr[k, 0]), math.atan2(cptr[k, 3], cptr[k, 2]))
             remove_contact(k, ci, cj, cmodel, cptr, cstate, gcont, gn, counts)
-            # The pair may touch again before the next rebuild.
-            q = counts[N_PAIRS]
-            if q >= nli.shape[0]:
-                return PAIRS_FULL
-            nli[q] = i
-            nlj[q] = j
-            counts[N_PAIRS] = q + 1
+            status = list_pair_again(i, j, nli, nlj, counts)
+            if status != OK:
+                return status
             continue
         if dth1 != 0.0 or dth2 != 0.0:
             turn_pointers(cptr, k, dth1, dth2)

@@ -34,7 +34,7 @@ import numpy as np
 from grainsim.jit import jit
 from grainsim.kernel.neighbours import build_pairs3, in_contact
 from grainsim.kernel.status import CONTACTS_FULL, GRAIN_CONTACTS_FULL, NON_FINITE, OK, PAIRS_FULL
-from grainsim.kernel.template import MINORITY, model_columns, remove_contact
+from grainsim.kernel.template import MINORITY, list_pair_again, model_columns, remove_contact
 from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, STEADY_ROWS
 from grainsim.vectors3 import (
     dot, norm, perpendicular, rotated, rotated_back, scale, small_turn, step_quaternion, turned,
@@ -413,13 +413,7 @@ def full_law(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn
     if broken:
         on_break(mdata, cmodel[k], cstate, k, i, j, radius[i], radius[j], vector(cptr, k, 0), vector(cptr, k, 3))
         remove_contact(k, ci, cj, cmodel, cptr, cstate, gcont, gn, counts)
-        q = counts[N_PAIRS]
-        if q >= nli.shape[0]:
-            return PAIRS_FULL
-        nli[q] = i
-        nlj[q] = j
-        counts[N_PAIRS] = q + 1
-        return OK
+        return list_pair_again(i, j, nli, nlj, counts)
     if cut:
         qi = quaternion(rot, i)
         qj = quaternion(rot, j)
