@@ -10,6 +10,9 @@ from sweep_helpers import grainsim_command, read_db, smoke_like, start_lines
 
 distributed = pytest.importorskip("distributed")
 
+# One worker runs the timed sweep tests one after the other (conftest.py, at the top of the repository).
+pytestmark = [pytest.mark.usefixtures("sweep_kernel"), pytest.mark.xdist_group("sweep subprocesses")]
+
 
 @pytest.fixture
 def cluster():

@@ -17,6 +17,9 @@ AXES = {"sinter.beta": [0.5, 0.7], "seed": [1, 2, 3]}
 SHORTEN = {"grains": 16, "max_time": 800, "drop_observers": ["snapshots", "outcome"]}
 N = 6
 
+# One worker runs the timed sweep tests one after the other (conftest.py, at the top of the repository).
+pytestmark = [pytest.mark.usefixtures("sweep_kernel"), pytest.mark.xdist_group("sweep subprocesses")]
+
 
 def _alive(pids):
     out = []

@@ -5,8 +5,13 @@ import subprocess
 import time
 from pathlib import Path
 
+import pytest
+
 from sweep_helpers import SMOKE, grainsim_command, read_db
 from grainsim import cli
+
+# One worker runs the timed sweep tests one after the other (conftest.py, at the top of the repository).
+pytestmark = [pytest.mark.usefixtures("sweep_kernel"), pytest.mark.xdist_group("sweep subprocesses")]
 
 
 def test_smoke_sweep_end_to_end(tmp_path, capsys):

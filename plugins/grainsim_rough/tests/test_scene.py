@@ -5,7 +5,9 @@ Two grains of the shrunk radius R' = 0.91 R0 (law "source", beta = 0.7) joined
 by a neck at 2 R0, driven together at 48 m/s: the neck breaks in compression
 (stretching mode) after ~30 ps, the grains fly on across the gap 2 R0 - 2 R'
 = 18 nm and touch at 2 R' ~0.6 ns later, on the sites the neck left. Two
-kernels are compiled: [jkr, sinter] and [jkr, sinter, rough].
+kernels are compiled: [jkr, sinter] and [jkr, rough, sinter], the models in the
+order a config gives them (touch model first, then by name), so that the suite's
+config-path tests load the same kernels.
 """
 
 import math
@@ -42,14 +44,16 @@ BALANCE_TOL = 5e-3
 
 
 def _scene(models):
+    """The two grains joined by a neck (model ``sinter`` of ``models``)."""
+    neck = [model for model, _ in models].index(SINTER)
     return Scene(
         material=MAT, models=models, touch=0, pos=np.array([[0.0, 0.0], [2 * R0, 0.0]]),
         vel=np.array([[SPEED, 0.0], [-SPEED, 0.0]]), radius=np.full(2, RP), mass=np.full(2, MAT.grain_mass(R0)),
-        pairs=np.array([[0, 1]]), pair_models=np.array([1]), reference_radius=R0,
+        pairs=np.array([[0, 1]]), pair_models=np.array([neck]), reference_radius=R0,
     )
 
 
-FULL = [(JKR, JKRParams()), (SINTER, SinterParams()), (ROUGH, RoughParams())]
+FULL = [(JKR, JKRParams()), (ROUGH, RoughParams()), (SINTER, SinterParams())]
 NO_ROUGH = [(JKR, JKRParams()), (SINTER, SinterParams())]
 
 
@@ -123,8 +127,8 @@ def test_without_rough_the_new_contact_is_jkr_and_no_site_exists():
     assert sim.books()["counts"]["necks_broken_stretching"] == 1
 
     full = Simulation(_scene(FULL), dt=DT, skin=0.2 * R0)
-    assert [len(md) for md in full.mdata] == [3, 3, 5]
-    assert full.mdata[2][3].shape == (2, RoughParams().max_sites, 2)
+    assert [len(md) for md in full.mdata] == [3, 5, 3]
+    assert full.mdata[full.scene.model_id("rough")][3].shape == (2, RoughParams().max_sites, 2)
 
 
 def test_registration_through_the_hook():

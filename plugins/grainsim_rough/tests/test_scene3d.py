@@ -8,8 +8,9 @@ turned again, are sent back at each other so that the new contact point lies jus
 just outside a cap. The same with the real 3D sintered neck (grainsim_sinter, beta = 0.7,
 grains shrunk to R' = 0.91 R, the neck at 2 R): pulled apart or twisted past its critical
 value, it leaves caps of half-width asin(beta), which the rough contact claims when the grains
-touch again. Three kernels are compiled: [jkr, scarring_jkr, rough], [jkr, scarring_jkr] and
-[jkr, sinter, rough].
+touch again. Three kernels are compiled: [jkr, rough, scarring_jkr], [jkr, rough, sinter] and
+[jkr, sinter]; the models in the order a config gives them (touch model first, then by name), so
+that the last two are the kernels of tests/test_sinter3d.py's collisions too.
 """
 
 import math
@@ -46,9 +47,8 @@ SPEED = 6.0
 EPS = 1e-9
 """rad: far above the round-off of a body-frame direction through two quaternion turns (~1e-15),
 far below the cap (HW = 0.124 rad)."""
-FULL = [(JKR, JKRParams()), (SCARRING, JKRParams()), (ROUGH, RoughParams(f=F))]
-NO_ROUGH = FULL[:2]
-ROUGH_ID = 2
+FULL = [(JKR, JKRParams()), (ROUGH, RoughParams(f=F)), (SCARRING, JKRParams())]
+ROUGH_ID = 1
 
 
 def quaternion(rotation):
@@ -63,17 +63,22 @@ def body(rotation, world):
 
 def scene(models, pos, vel, rots, omega=None, bonded=False, radius=R):
     """Two grains carrying ``radius`` (R' in a sintered scene) with the mass and reference radius
-    of the original R; ``bonded``: joined by model 1 (the scarring bond or the neck)."""
+    of the original R; ``bonded``: joined by the bond model (the scarring bond or the neck)."""
     return Scene(
         material=MAT, models=models, touch=0, pos=np.asarray(pos, dtype=float), vel=np.asarray(vel, dtype=float),
         phi=np.array([quaternion(r) for r in rots]), omega=None if omega is None else np.asarray(omega, dtype=float),
         radius=np.full(2, radius), mass=np.full(2, MAT.grain_mass(R)), reference_radius=R,
         pairs=np.array([[0, 1]] if bonded else np.zeros((0, 2)), dtype=np.int64),
-        pair_models=np.array([1] if bonded else [], dtype=np.int64),
+        pair_models=np.array([bond_id(models)] if bonded else [], dtype=np.int64),
     )
 
 
-def broken_bond(models=FULL, seed=0):
+def bond_id(models):
+    """The id of the bond model (role ``bond``) of ``models``."""
+    return [model.role for model, _ in models].index("bond")
+
+
+def broken_bond(seed=0):
     """The grains along a random direction e (from 1 to 0) at the JKR rest distance, bonded, flying
     apart; advanced until the bond broke. Returns (sim, e, rotations)."""
     rng = np.random.default_rng(seed)
@@ -81,7 +86,7 @@ def broken_bond(models=FULL, seed=0):
     e /= np.linalg.norm(e)
     rots = [Rotation.random(random_state=rng), Rotation.random(random_state=rng)]
     d = 2 * R - C["delta_0"]
-    sim = Simulation(scene(models, [d * e, [0, 0, 0]], [SPEED * e, -SPEED * e], rots, bonded=True), DT, 0.2 * R)
+    sim = Simulation(scene(FULL, [d * e, [0, 0, 0]], [SPEED * e, -SPEED * e], rots, bonded=True), DT, 0.2 * R)
     assert sim.state.n_contacts == 1
     sim.advance(200)
     assert sim.state.n_contacts == 0
@@ -206,7 +211,7 @@ NECK_PARAMS = SinterParams()
 NECK = sinter_constants(NECK_PARAMS, MAT, R)
 R_SHRUNK = NECK["R_shrunk"]
 """R' = 0.91 R: what the grains of a sintered scene carry; the neck rests at 2 R."""
-NECKED = [(JKR, JKRParams()), (SINTER, NECK_PARAMS), (ROUGH, RoughParams(f=F))]
+NECKED = [(JKR, JKRParams()), (ROUGH, RoughParams(f=F)), (SINTER, NECK_PARAMS)]
 OFF_ORIGIN = np.array([3.0, -2.0, 1.0]) * R
 """Where grain 1 starts: off the origin and off the line of centres, so that the orbital
 angular momentum about the origin is not zero."""
@@ -247,7 +252,7 @@ def assert_momenta_kept(before, after, scales):
     assert np.abs(l1 - l0).max() < 1e-12 * lscale
 
 
-def broken_neck(mode, seed=0):
+def broken_neck(mode, seed=0, models=NECKED):
     """A neck at 2 R along a random direction e (from grain 1 to grain 0) between grains of R'
     turned at random, pulled apart or twisted about e (:data:`BREAKS`), advanced until it broke.
     Returns (sim, e, rotations, initial momenta, their scales)."""
@@ -256,9 +261,9 @@ def broken_neck(mode, seed=0):
     e /= np.linalg.norm(e)
     rots = [Rotation.random(random_state=rng), Rotation.random(random_state=rng)]
     speed, spin = BREAKS[mode]
-    sim = Simulation(scene(NECKED, [2 * R * e + OFF_ORIGIN, OFF_ORIGIN], [speed * e, -speed * e], rots,
+    sim = Simulation(scene(models, [2 * R * e + OFF_ORIGIN, OFF_ORIGIN], [speed * e, -speed * e], rots,
                            [spin * e, -spin * e], bonded=True, radius=R_SHRUNK), DT, 0.2 * R)
-    assert sim.contact_models().tolist() == [1]
+    assert sim.contact_models().tolist() == [bond_id(models)]
     start, scales = momenta(sim.state), momentum_scales(sim.state)
     for _ in range(50):
         sim.advance(10)
@@ -325,7 +330,7 @@ def test_grains_brought_back_after_a_neck_broke_touch_rough(mode):
     np.testing.assert_allclose(sim.state.cptr[0, :3], caps[0, 0, :3], rtol=0, atol=1e-12)
     np.testing.assert_allclose(sim.state.cptr[0, 3:6], caps[1, 0, :3], rtol=0, atol=1e-12)
     # Counted as it forms, in the rough model's own contacts_formed (not the JKR touch model's),
-    # as the 2D kernel counts it (test_scene.py): the 3D claim path inits it as model 2.
+    # as the 2D kernel counts it (test_scene.py): the 3D claim path inits it as model 1.
     assert model_counts(sim, ROUGH_ID)["contacts_formed"] == 1 and model_counts(sim, 0)["contacts_formed"] == 0
     sim.advance(2000)
     assert sim.books()["counts"]["contacts_formed"] >= 1
@@ -338,18 +343,19 @@ def model_counts(sim, mid):
 
 
 def test_without_rough_no_claim_code_and_no_caps():
-    """[jkr, scarring_jkr]: the kernel has no claim or on-break call (a scene without rough pays
-    nothing), the bond breaks the same, the data tuples carry no cap arrays."""
+    """[jkr, sinter]: the kernel has no claim or on-break call (a scene without rough pays
+    nothing), the neck breaks the same, the data tuples carry no cap arrays."""
     def source_of(models):
         return kernel_source(kernel_models([(m.in_dimensions(3), p) for m, p in models], 0), 0, dimensions=3)
 
-    source, full = source_of(NO_ROUGH), source_of(FULL)
+    no_rough = [NECKED[0], NECKED[2]]
+    source, full = source_of(no_rough), source_of(NECKED)
     # (site_halfwidth is imported, as in 2D, but never called: numba compiles nothing of it.)
     assert "claim_" not in source and "on_break_" not in source and "site_halfwidth_1(" not in source
-    assert "claim_2(" in full and "on_break_2(" in full and "site_halfwidth_1(" in full  # the check can fail
-    sim, _, _ = broken_bond(NO_ROUGH)
+    assert "claim_1(" in full and "on_break_1(" in full and "site_halfwidth_2(" in full  # the check can fail
+    sim, _, _, _, _ = broken_neck("stretching", models=no_rough)
     assert [len(md) for md in sim.mdata] == [3, 3]
-    assert sim.books()["counts"]["contacts_broken"] == 1
+    assert sim.books()["counts"]["necks_broken_stretching"] == 1
 
 
 def record_of(sim):
