@@ -19,11 +19,12 @@ from grainsim.sweeps.figures import neck_fits
 from grainsim.validation.campaigns import Campaign, done_runs, find_campaigns
 from grainsim.validation.compute import compute_markdown
 from grainsim.validation.figureset import AGGREGATE_SET, FigureResult, draw_all, figures_markdown
-from grainsim.validation.markdown import replace_sections, skeleton, table
+from grainsim.validation.markdown import replace_sections, skeleton, start_marker, table
 from grainsim.validation.progress import campaign_line, progress_markdown
 from grainsim.validation.sensitivity import sensitivity_table
 from grainsim.validation.statements import comparison, criteria_markdown
 from grainsim.validation.stoptable import stop_rule_table
+from grainsim.validation.threed import dimensions_table
 
 SECTIONS = {
     "Progress": "progress",
@@ -47,10 +48,14 @@ class Report:
     figures: list[FigureResult]
     tally: dict[str, int]
     stop_summary: str
+    doc_3d: Path | None = None
+    """docs/3d.md when its 2D-beside-3D table was rewritten too."""
+    campaigns_3d: tuple[Campaign, ...] = ()
 
     def lines(self) -> list[str]:
         """What the command prints."""
-        out = [campaign_line(c, flush=True).replace("**", "") for c in self.campaigns] or ["no campaign stores found"]
+        everything = [*self.campaigns, *self.campaigns_3d]
+        out = [campaign_line(c, flush=True).replace("**", "") for c in everything] or ["no campaign stores found"]
         out += self.problems
         drawn = [f for f in self.figures if f.drawn]
         out.append(f"figures: {len(drawn)} of {len(self.figures)} drawn"
@@ -58,7 +63,7 @@ class Report:
         out += [f"  {f.job.filename} not drawn: {f.note}" for f in self.figures if not f.drawn]
         out.append("statements: " + ", ".join(f"{n} {k}" for k, n in self.tally.items()))
         out.append(f"stop rule: {self.stop_summary}")
-        out.append(f"written: {self.doc}")
+        out.append(f"written: {self.doc}" + (f", {self.doc_3d}" if self.doc_3d else ""))
         return out
 
 
@@ -76,10 +81,17 @@ def power_law_markdown(result: FigureResult | None) -> str:
 
 
 def report(results: str | Path = "validation", doc: str | Path = "docs/validation.md",
-           figures: str | Path = "docs/figures/validation", aggregates: str | Path = AGGREGATE_SET) -> Report:
+           figures: str | Path = "docs/figures/validation", aggregates: str | Path = AGGREGATE_SET,
+           results_3d: str | Path = "validation3d", doc_3d: str | Path | None = None) -> Report:
     """Regenerate every figure and table of ``doc`` from the campaign stores under ``results``
-    (and Fig. 6 from the compacted aggregate files in ``aggregates``)."""
+    (and Fig. 6 from the compacted aggregate files in ``aggregates``); with ``doc_3d`` (the
+    command gives docs/3d.md), also that document's table of the source's main cases in 3D
+    (the stores under ``results_3d``) beside 2D."""
     doc = Path(doc)
+    doc_3d = None if doc_3d is None else Path(doc_3d)
+    if doc_3d is not None and not doc_3d.exists():
+        raise ValueError(f"{doc_3d}: no such document (its section {start_marker('dimensions')} "
+                         "takes the table of 3D beside 2D)")
     campaigns, problems = find_campaigns(results)
     entries = [e for c in campaigns for e in c.entries]
     drawn = draw_all(campaigns, figures, aggregates=aggregates)
@@ -98,5 +110,11 @@ def report(results: str | Path = "validation", doc: str | Path = "docs/validatio
     }
     text = doc.read_text() if doc.exists() else skeleton("Validation against the source study", SECTIONS)
     atomic_write_text(doc, replace_sections(text, sections, doc))
-    return Report(doc, campaigns, problems, drawn, tally, stop_summary)
+    campaigns_3d = []
+    if doc_3d is not None:
+        campaigns_3d, problems_3d = find_campaigns(results_3d)
+        problems += [f"{results_3d}: {p}" for p in problems_3d]
+        body = dimensions_table(entries, [e for c in campaigns_3d for e in c.entries])
+        atomic_write_text(doc_3d, replace_sections(doc_3d.read_text(), {"dimensions": body}, doc_3d))
+    return Report(doc, campaigns, problems, drawn, tally, stop_summary, doc_3d, tuple(campaigns_3d))
 

@@ -1,0 +1,65 @@
+"""The table of docs/3d.md: the source's main cases in 3D beside 2D (issue 15, item 7).
+
+Read from two sets of campaign stores: the 2D BCCA campaign (``validation/bcca``) and the 3D
+one (``validation3d/bcca3d``), which live apart so that no 2D figure pools a 3D run. Each
+case is a (beta, Vc) of BCCA aggregates at xi_c = 2 A, read from the stores whose name starts
+with ``bcca`` (the campaigns at the default modelling choices; the sensitivity study's are
+not counted), a row per dimension (a run of the other dimension is never counted).
+"""
+
+from __future__ import annotations
+
+from grainsim.observers.necks import MODES, MODES_3D
+from grainsim.sweeps.figures import necks_per_initial_neck
+from grainsim.validation.campaigns import Entry, runs_done, select
+from grainsim.validation.figureset import BETA0, XI2
+from grainsim.validation.markdown import table
+from grainsim.validation.spread import Spread, spread_text
+
+CASES = ((BETA0, 10.0), (BETA0, 30.0), (BETA0, 3.2), (0.7, 3.2), (0.7, 10.0), (0.7, 30.0))
+"""(beta, Vc in m/s) of configs/sweeps/bcca3d.yaml, in the order of the table."""
+HEADERS = ["case", "Vc (m/s)", "dimensions", "runs", "sticking efficiency", "outcomes",
+           "fragment mass fraction", "necks broken per initial neck, by mode"]
+
+
+def _case(entries: list[Entry], beta: float, velocity: float, dimensions: int) -> list[Entry]:
+    return select([e for e in entries if e.campaign.startswith("bcca")], xi_c=XI2, beta=beta,
+                  velocity=velocity, dimensions=dimensions, generator="bcca")
+
+
+def _outcomes(sel: list[Entry]) -> str:
+    counts: dict[str, int] = {}
+    for e in sel:
+        if e.done:
+            counts[e.summary.get("outcome", "?")] = counts.get(e.summary.get("outcome", "?"), 0) + 1
+    return ", ".join(f"{name} {n}" for name, n in sorted(counts.items(), key=lambda kv: -kv[1])) or "-"
+
+
+def _necks(sel: list[Entry], modes: tuple[str, ...]) -> str:
+    runs = [e.run for e in sel if e.done]
+    parts = []
+    for mode in modes:
+        spread = Spread.of(necks_per_initial_neck(r, mode) for r in runs)
+        if spread is not None:
+            parts.append(f"{mode} {spread.text(4)}")
+    return "; ".join(parts) or "-"
+
+
+def _row(sel: list[Entry], beta: float, velocity: float, dimensions: int) -> list:
+    done = [e.summary for e in sel if e.done]
+    label = "non-sintered" if beta == BETA0 else f"beta {beta:g}"
+    modes = MODES_3D if dimensions == 3 else MODES
+    return [label, f"{velocity:g}", f"{dimensions}D", runs_done(sel),
+            spread_text(Spread.of(s.get("sticking_efficiency") for s in done)), _outcomes(sel),
+            spread_text(Spread.of(s.get("fragment_mass_fraction") for s in done)),
+            _necks(sel, modes) if beta != BETA0 else "(no necks)"]
+
+
+def dimensions_table(entries_2d: list[Entry], entries_3d: list[Entry]) -> str:
+    """Markdown: per case of :data:`CASES`, a 2D row and a 3D row (mean +- standard deviation over
+    the finished seeds, as the source gives its error bars)."""
+    rows = []
+    for beta, velocity in CASES:
+        rows.append(_row(_case(entries_2d, beta, velocity, 2), beta, velocity, 2))
+        rows.append(_row(_case(entries_3d, beta, velocity, 3), beta, velocity, 3))
+    return table(HEADERS, rows, "lrlrllll")
