@@ -43,7 +43,7 @@ def test_make_ballistic_writes_an_aggregate_file(tmp_path, capsys, generator, gr
     out = tmp_path / f"{generator}.npz"
     code, _, err = run(capsys, "aggregate", "make", generator, "--grains", str(grains), "--seed", "3", "--out", str(out))
     assert code == 0 and out.exists()
-    assert str(out) in err
+    assert str(out) in err.replace("\n", "")  # rich wraps a long path at the terminal's width
     agg = load_aggregate(out)
     assert agg.n_grains == grains
     assert agg.provenance["generator"] == generator and agg.provenance["seed"] == 3
