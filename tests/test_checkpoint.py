@@ -24,7 +24,9 @@ CONFIG = {
     "run": {"max_time": 475, "chunk_steps": 500},
     "observers": {"energy": {"interval": 1.5}, "fragments": {}, "outcome": {"stop": "never"}, "trajectory": {"interval": 6}},
 }
-TIMING = {"wall_seconds", "startup_seconds", "wall_seconds_by_phase", "trajectory_file", "snapshots_png"}
+TIMING = {"wall_seconds", "startup_seconds", "wall_seconds_by_phase", "trajectory_file", "snapshots_png",
+          "resumed_from_tn"}
+"""Keys of summary.json that say how a run went, not what it computed (the rest must be equal)."""
 
 
 def final(out):
@@ -59,6 +61,9 @@ def test_resume_after_sigkill_is_bit_identical(tmp_path):
     ref_summary, ref_state = final(reference)
     got_summary, got_state = final(killed)
     assert got_summary == ref_summary
+    resumed_at = json.loads((killed / "summary.json").read_text())["resumed_from_tn"]
+    assert json.loads((reference / "summary.json").read_text())["resumed_from_tn"] is None
+    assert 0 < resumed_at < got_summary["simulated_time_tn"]
     for name, array in ref_state.items():
         assert np.array_equal(array, got_state[name]), name
     # The trajectory has each frame once, as the uninterrupted run wrote it.

@@ -101,6 +101,7 @@ class Run:
         self.total = max_steps(config, self.sim.dt, self.unit)
         self.stopped_by = "max_time"
         self.wall_before = 0.0  # wall time of the run's earlier lives (resumed runs)
+        self.resumed_from_tn = None
         self.startup = time.perf_counter() - self.wall0
         self.energy_scale = self._energy_scale()
 
@@ -208,6 +209,7 @@ class Run:
         self.energy_scale = record.energy_scale
         self.wall_before = record.wall_seconds
         self.clock.seconds = dict(record.phase_seconds)
+        self.resumed_from_tn = self.sim.time / self.unit
 
     def finish(self) -> Result:
         sim = self.sim
@@ -219,6 +221,7 @@ class Run:
             t = self.clock.add(f"observer {obs.name}", t)
         summary["stopped_by"] = self.stopped_by
         summary["startup_seconds"] = self.startup
+        summary["resumed_from_tn"] = self.resumed_from_tn
         if self.out is not None:
             write_final_state(self.out / "final_state.npz", sim)
             t = self.clock.add("final state file", t)

@@ -142,7 +142,6 @@ def test_kill_9_mid_run_with_checkpoints_resumes_bit_identically(tmp_path, popen
     (point,) = load_sweep(sweep).points
     directory = out / "runs" / point.point_id
     wait_for(lambda: (directory / "checkpoint.npz").is_file() or proc.poll() is not None, 180, "a checkpoint")
-    time.sleep(5)  # a first life long enough to tell a resumed run from one run again (below)
     children = [p.pid for p in psutil.Process(proc.pid).children(recursive=True)]
     os.kill(proc.pid, signal.SIGKILL)
     for pid in children:
@@ -157,10 +156,10 @@ def test_kill_9_mid_run_with_checkpoints_resumes_bit_identically(tmp_path, popen
     (row,) = _final_checks(out, 1)
     assert len(start_lines(out, point.point_id)) == 2
     resumed = json.loads((directory / "summary.json").read_text())
-    # A resumed run's wall time counts its first life (kept in the checkpoint, >= 5 s); the store's
-    # run_seconds is the second attempt's alone. Run again from t = 0, the run's own wall time would be
-    # the smaller (it leaves out the worker's imports).
-    assert resumed["wall_seconds"] > row["run_seconds"]
+    # The second life started from the checkpoint, not from t = 0 (the wall times cannot tell: on a
+    # loaded machine the second attempt's imports outweigh the first life's steps).
+    assert resumed["resumed_from_tn"] is not None and 0 < resumed["resumed_from_tn"] < resumed["simulated_time_tn"]
     whole = run(grainsim.load_config(point.config), out=tmp_path / "whole").summary
+    assert whole["resumed_from_tn"] is None
     for key in ("steps", "simulated_time_tn", "contacts", "energy_J", "events"):
         assert resumed[key] == whole[key], key
