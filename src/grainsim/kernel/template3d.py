@@ -425,50 +425,101 @@ def full_law(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn
     return OK
 
 
-@jit
-def kick(dt, vel, frc, omega, trq, inv_mass, inv_inertia):
-    """Half kick of every grain; returns how many have a velocity that is not finite."""
-    bad = 0
+@jit(inline="always")
+def kicks(dt, velf, frcf, omegaf, trqf, inv_mass, inv_inertia, twice):
+    """Half kicks of every grain (flat (3N,) views), two in a row with ``twice`` (a step's last
+    and the next one's first, under the same forces: the same operations as one after the
+    other); returns how many grains have a velocity that is not finite after the first."""
     half = 0.5 * dt
-    for i in range(vel.shape[0]):
-        total = 0.0
-        for d in range(3):
-            vel[i, d] += half * inv_mass[i] * frc[i, d]
-            omega[i, d] += half * inv_inertia[i] * trq[i, d]
-            total += vel[i, d] + omega[i, d]
-        bad += total * 0.0 != 0.0
+    bad = 0
+    for i in range(inv_mass.size):
+        hm = half * inv_mass[i]
+        hi = half * inv_inertia[i]
+        dv = (hm * frcf[3 * i], hm * frcf[3 * i + 1], hm * frcf[3 * i + 2])
+        dw = (hi * trqf[3 * i], hi * trqf[3 * i + 1], hi * trqf[3 * i + 2])
+        v = (velf[3 * i] + dv[0], velf[3 * i + 1] + dv[1], velf[3 * i + 2] + dv[2])
+        w = (omegaf[3 * i] + dw[0], omegaf[3 * i + 1] + dw[1], omegaf[3 * i + 2] + dw[2])
+        bad += (v[0] + v[1] + v[2] + w[0] + w[1] + w[2]) * 0.0 != 0.0
+        if twice:
+            v = (v[0] + dv[0], v[1] + dv[1], v[2] + dv[2])
+            w = (w[0] + dw[0], w[1] + dw[1], w[2] + dw[2])
+        store3(velf, i, v)
+        store3(omegaf, i, w)
     return bad
 
 
-@jit
-def drift(dt, stale, pos, rot, vel, omega, posref):
-    """Every grain moves by v dt and turns by omega dt; returns how many moved farther than
-    sqrt(stale) since the neighbour list was built."""
+@jit(inline="always")
+def store3(af, i, v):
+    """v into grain i's row of the flat (3N,) view ``af``."""
+    af[3 * i] = v[0]
+    af[3 * i + 1] = v[1]
+    af[3 * i + 2] = v[2]
+
+
+@jit(inline="always")
+def moves(dt, stale, posf, velf, reff):
+    """Every grain moves by v dt (flat views); returns how many moved farther than sqrt(stale)
+    since the neighbour list was built."""
     far = 0
+    for i in range(posf.size // 3):
+        x = posf[3 * i] + dt * velf[3 * i]
+        y = posf[3 * i + 1] + dt * velf[3 * i + 1]
+        z = posf[3 * i + 2] + dt * velf[3 * i + 2]
+        store3(posf, i, (x, y, z))
+        dx = x - reff[3 * i]
+        dy = y - reff[3 * i + 1]
+        dz = z - reff[3 * i + 2]
+        far += dx * dx + dy * dy + dz * dz > stale
+    return far
+
+
+@jit(inline="always")
+def turns(dt, rotf, omegaf):
+    """Every grain turns by omega dt (flat views): those turning by less than 2e-3 rad per step
+    (nearly all) by :func:`grainsim.vectors3.small_turn`'s series, the turn blended in rather
+    than chosen (1 q + 0 r0 is q, 0 q + 1 r0 is r0 for a finite q), so the loop has no branch
+    and no libm call and LLVM vectorises it; the others after it by
+    :func:`grainsim.vectors3.step_quaternion`. The same numbers as step_quaternion for every grain."""
     fast = 0
-    # Every grain turning by less than 2e-3 rad per step (nearly all) by the series, in a loop
-    # without libm calls or branches; the others after it by step_quaternion (the same numbers
-    # as step_quaternion for every grain).
-    for i in range(pos.shape[0]):
-        moved = 0.0
-        for d in range(3):
-            pos[i, d] += dt * vel[i, d]
-            moved += (pos[i, d] - posref[i, d]) ** 2
-        w = (omega[i, 0], omega[i, 1], omega[i, 2])
+    for i in range(omegaf.size // 3):
+        w = (omegaf[3 * i], omegaf[3 * i + 1], omegaf[3 * i + 2])
         c, sw, small = small_turn(w, dt)
-        q = turned(quaternion(rot, i), w, c, sw)
-        for m in range(4):
-            rot[i, m] = q[m] if small else rot[i, m]
-        far += moved > stale
+        r0 = (rotf[4 * i], rotf[4 * i + 1], rotf[4 * i + 2], rotf[4 * i + 3])
+        q = turned(r0, w, c, sw)
+        on = np.float64(small)
+        off = 1.0 - on
+        rotf[4 * i] = on * q[0] + off * r0[0]
+        rotf[4 * i + 1] = on * q[1] + off * r0[1]
+        rotf[4 * i + 2] = on * q[2] + off * r0[2]
+        rotf[4 * i + 3] = on * q[3] + off * r0[3]
         fast += not small
     if fast:
-        for i in range(pos.shape[0]):
-            w = (omega[i, 0], omega[i, 1], omega[i, 2])
+        for i in range(omegaf.size // 3):
+            w = (omegaf[3 * i], omegaf[3 * i + 1], omegaf[3 * i + 2])
             if not small_turn(w, dt)[2]:
-                q = step_quaternion(quaternion(rot, i), w, dt)
+                q = step_quaternion((rotf[4 * i], rotf[4 * i + 1], rotf[4 * i + 2], rotf[4 * i + 3]), w, dt)
                 for m in range(4):
-                    rot[i, m] = q[m]
-    return far
+                    rotf[4 * i + m] = q[m]
+
+
+@jit
+def kick_drift(dt, stale, posf, velf, frcf, rotf, omegaf, trqf, inv_mass, inv_inertia, reff, twice):
+    """The grain passes between two force passes (flat views): the half kick (two with ``twice``:
+    the end of a step and the start of the next), the drift and the turn of every grain. Returns
+    (how many grains have a velocity that is not finite after the first kick, how many moved
+    farther than sqrt(stale) since the neighbour list was built). Three loops rather than one:
+    each touches few arrays, and LLVM vectorises them."""
+    bad = kicks(dt, velf, frcf, omegaf, trqf, inv_mass, inv_inertia, twice)
+    far = moves(dt, stale, posf, velf, reff)
+    turns(dt, rotf, omegaf)
+    return bad, far
+
+
+@jit
+def kick(dt, velf, frcf, omegaf, trqf, inv_mass, inv_inertia):
+    """The last half kick of a chunk (flat views); returns how many grains have a velocity that
+    is not finite."""
+    return kicks(dt, velf, frcf, omegaf, trqf, inv_mass, inv_inertia, False)
 
 
 @jit
@@ -481,9 +532,11 @@ def run_chunk(
     if nsteps <= 0:
         return OK, 0
     stale = 0.25 * skin * skin
+    # Flat views: with constant strides LLVM vectorises the grain passes.
+    grains = (pos.reshape(pos.size), vel.reshape(vel.size), frc.reshape(frc.size), rot.reshape(rot.size),
+              omega.reshape(omega.size), trq.reshape(trq.size), inv_mass, inv_inertia, posref.reshape(posref.size))
+    _, far = kick_drift(dt, stale, *grains, False)
     for step in range(nsteps):
-        kick(dt, vel, frc, omega, trq, inv_mass, inv_inertia)
-        far = drift(dt, stale, pos, rot, vel, omega, posref)
         status = compute_forces(
             pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, posref,
             cells, counts, clock, skin, mdata, far > 0,
@@ -491,7 +544,12 @@ def run_chunk(
         if status != OK:
             return status, step
         counts[N_STEPS] += 1
-        if kick(dt, vel, frc, omega, trq, inv_mass, inv_inertia):
+        if step + 1 < nsteps:
+            # One pass over the grains ends this step and starts the next.
+            bad, far = kick_drift(dt, stale, *grains, True)
+        else:
+            bad = kick(dt, grains[1], grains[2], grains[4], grains[5], inv_mass, inv_inertia)
+        if bad:
             return NON_FINITE, step + 1
     return OK, nsteps
 
