@@ -53,10 +53,12 @@ G_D, G_QI, G_QJ, G_PTR, G_RI, G_RJ = 0, 3, 7, 11, 23, 24
 G_ROWS = 25
 S_F, S_M1, S_M2, S_HANDLED, S_VALUE = 0, 3, 6, 9, 10
 S_ROWS = 11
-BLOCK = FORCE_BLOCK * GEOMETRY_ROWS // G_ROWS // 8 * 8
-"""Contacts per block of the steady pass: as many as the 2D scratch holds (200), a multiple of 8
-(the vector width)."""
-if BLOCK * (S_ROWS + 1) > FORCE_BLOCK * STEADY_ROWS:  # and a row of columns (steady_forces)
+BLOCK = 64
+"""Contacts per block of the steady pass, a multiple of 8 (the vector width): a block's 25 + 12
+rows (19 KB) stay in the level-1 cache between the gathers, the steady loops and the sums (at
+200 they were 59 KB; measured on the 2 x 1024 3D scene, the sums 24 -> 15 ns per contact)."""
+if BLOCK * G_ROWS > FORCE_BLOCK * GEOMETRY_ROWS or BLOCK * (S_ROWS + 1) > FORCE_BLOCK * STEADY_ROWS:
+    # (and a row of columns after the results: steady_forces)
     raise ImportError("the 3D steady pass's rows do not fit the state's csteady scratch")
 
 
