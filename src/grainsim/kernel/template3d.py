@@ -59,7 +59,7 @@ rows (19 KB) stay in the level-1 cache between the gathers, the steady loops and
 200 they were 59 KB; measured on the 2 x 1024 3D scene, the sums 24 -> 15 ns per contact)."""
 if BLOCK * G_ROWS > FORCE_BLOCK * GEOMETRY_ROWS or BLOCK * (S_ROWS + 1) > FORCE_BLOCK * STEADY_ROWS:
     # (and a row of columns after the results: steady_forces)
-    raise ImportError("the 3D steady pass's rows do not fit the state's csteady scratch")
+    raise ImportError("the 3D steady pass's rows do not fit the state's cgeom and csteady scratch")
 
 
 @jit
