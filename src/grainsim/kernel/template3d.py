@@ -13,7 +13,9 @@ Arrays (see :class:`grainsim.state.State`): ``pos, vel, frc (N, 3)``, ``rot
 
 One step: half kick, drift (positions by v dt, orientations by the exact
 rotation omega dt, renormalised: :func:`grainsim.vectors3.step_quaternion`),
-forces, half kick. The contact pass (:func:`contact_forces_steady`) is the 2D
+forces, half kick; as in 2D, a step's last kick and the next step's first kick
+and drift are one pass (:func:`kick_drift`, on flat views of the arrays, in
+loops LLVM vectorises). The contact pass (:func:`contact_forces_steady`) is the 2D
 kernel's design: per block of contacts their geometry into a scratch, the
 models' ``steady_force`` over the block (a loop LLVM vectorises), the sums onto
 the grains, and the full ``force`` for the contacts the steady pass left
