@@ -85,33 +85,6 @@ def _use_fingerprinted_cache() -> None:
 _use_fingerprinted_cache()
 
 
-def _remember_inlined_ir() -> None:
-    # numba inlines an ``inline="always"`` function by running its untyped pipeline (bytecode to
-    # IR, rewrites, its own inlining) again at every call site
-    # (numba.core.inline_closurecall.InlineWorker.run_untyped_passes keeps nothing), and the
-    # 3D kernel has hundreds of such sites (the vector helpers of its laws, inlined in the
-    # vectorised loops): that repetition was a large part of a cold compile. The IR depends
-    # only on the function and the compile flags, and the inliner copies it before changing it
-    # (InlineWorker.inline_ir), so it is kept per (function, flags). The same IR, so the same
-    # machine code.
-    from numba.core.inline_closurecall import InlineWorker
-
-    untyped = InlineWorker.run_untyped_passes
-    kept = {}
-
-    def run_untyped_passes(self, func, enable_ssa=False):
-        self.flags.enable_ssa = enable_ssa  # as the original does, on the caller's flags
-        key = (func, repr(self.flags))
-        if key not in kept:
-            kept[key] = untyped(self, func, enable_ssa)
-        return kept[key]
-
-    InlineWorker.run_untyped_passes = run_untyped_passes
-
-
-_remember_inlined_ir()
-
-
 def jit(func=None, *, allocates: bool = False, **options):
     """``numba.njit`` with grainsim's defaults; use as ``@jit``, ``@jit(allocates=True)``
     or ``@jit(inline="always")``."""
