@@ -42,7 +42,7 @@ def cell_size(radius, skin):
     return 2.0 * rmax + skin
 
 
-@jit
+@jit(inline="always")
 def list_pair(i, j, d2, radius, skin, gcont, gn, ci, cj, nli, nlj, npairs):
     """Pair (i, j) at squared distance d2 appended when within reach and not in contact:
     the new count, or -1 when the list is full."""
@@ -87,9 +87,10 @@ def build_pairs(pos, radius, skin, gcont, gn, ci, cj, nli, nlj, posref, cells):
                 tx = cx[i] + ox
                 ty = cy[i] + oy
                 j = head[_cell_hash(tx, ty, mask)]
-                while j >= 0:
+                # A bucket lists its grains in descending order: past j <= i it has no more pairs.
+                while j > i:
                     # Buckets can mix cells: keep only grains of the cell visited.
-                    if j > i and cx[j] == tx and cy[j] == ty:
+                    if cx[j] == tx and cy[j] == ty:
                         dx = pos[i, 0] - pos[j, 0]
                         dy = pos[i, 1] - pos[j, 1]
                         npairs = list_pair(i, j, dx * dx + dy * dy, radius, skin, gcont, gn, ci, cj, nli, nlj, npairs)
@@ -129,8 +130,8 @@ def build_pairs3(pos, radius, skin, gcont, gn, ci, cj, nli, nlj, posref, cells):
             ty = cy[i] + (o // 3) % 3 - 1
             tz = cz[i] + o % 3 - 1
             j = head[_cell_hash3(tx, ty, tz, mask)]
-            while j >= 0:
-                if j > i and cx[j] == tx and cy[j] == ty and cz[j] == tz:
+            while j > i:
+                if cx[j] == tx and cy[j] == ty and cz[j] == tz:
                     d2 = (pos[i, 0] - pos[j, 0]) ** 2 + (pos[i, 1] - pos[j, 1]) ** 2 + (pos[i, 2] - pos[j, 2]) ** 2
                     npairs = list_pair(i, j, d2, radius, skin, gcont, gn, ci, cj, nli, nlj, npairs)
                     if npairs < 0:
