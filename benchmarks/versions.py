@@ -2,6 +2,7 @@
 
     python benchmarks/versions.py --tree main=DIR --tree branch=DIR2
         [--cases jkr:3.2,jkr:10,jkr:30,jkr:50,sintered:10,sintered:30] [--window 3000] [--chunk 5000]
+        [--states DIR --cases jkr:50:compression,...]
 
 Each tree (a checkout of a grainsim version, e.g. ``git archive main | tar -x
 -C DIR``) runs in its own subprocess with ``DIR/src`` and ``DIR/plugins``
@@ -11,6 +12,10 @@ of ``common.standard_config``, seed 1: ``jkr`` non-sintered, ``sintered``
 beta 0.7, ``jkr3d`` the non-sintered one in 3D, at the velocity given in m/s), advances it to the first contact
 between the aggregates (untimed) and then through a window of ``--window``
 time units of the tree (T_n in current trees) in chunks of ``--chunk`` steps.
+A case ``scene:velocity:start`` starts instead from the state saved at the start
+of that window of the collision (``peer_state.py``: ``contact``, ``compression``,
+``late``) in ``--states`` (what ``peer_lammps.py --windows`` saved), so that a
+window late in a collision is measured without simulating up to it.
 The parent sends one chunk of one case to each tree in turn (the order of
 the trees alternating), so that the trees meet the machine's load alike.
 
@@ -55,10 +60,20 @@ def worker(tree: Path) -> None:
     for line in sys.stdin:
         request = json.loads(line)
         if request["op"] == "build":
-            scene, velocity = request["case"]
+            scene, velocity, window = request["case"]
             config = standard_config(scene == "sintered", 1024, velocity, dimensions=3 if scene == "jkr3d" else 2)
             sim, _ = prepare(config)
-            skip_to_contact(sim, 100)
+            if window:
+                from peer_state import load_state, rule, state_path
+
+                saved = load_state(state_path(Path(request["states"]), f"{scene}_v{velocity:g}_n1024", window),
+                                   sim, config, rule(window))
+                if saved is None:
+                    raise SystemExit(f"no saved {window} state of {scene} at {velocity:g} m/s in {request['states']}")
+                sim.advance(1)  # compiles or loads the kernel, outside the timings
+                sim.restore_snapshot(saved[0])
+            else:
+                skip_to_contact(sim, 100)
             start = sim.state.steps
             steps = math.ceil(request["window"] * time_unit(config.material, config.grains.radius) / sim.dt)
             sims[request["id"]] = sim
@@ -96,8 +111,9 @@ class Tree:
         self.process.wait()
 
 
-def compare(trees: list[Tree], cases: list[tuple[str, float]], window: float, chunk: int) -> dict:
-    built = {t.name: [t.ask(op="build", id=i, case=case, window=window) for i, case in enumerate(cases)] for t in trees}
+def compare(trees: list[Tree], cases: list[tuple[str, float, str]], window: float, chunk: int, states=None) -> dict:
+    built = {t.name: [t.ask(op="build", id=i, case=case, window=window, states=states) for i, case in enumerate(cases)]
+             for t in trees}
     done = {(t.name, i): 0 for t in trees for i in range(len(cases))}
     chunks = {key: [] for key in done}
     turn = 0
@@ -111,7 +127,7 @@ def compare(trees: list[Tree], cases: list[tuple[str, float]], window: float, ch
                     done[t.name, i] += n
         turn += 1
     out = {}
-    for i, (scene, velocity) in enumerate(cases):
+    for i, (scene, velocity, start) in enumerate(cases):
         row = {}
         for t in trees:
             c = chunks[t.name, i]
@@ -129,7 +145,7 @@ def compare(trees: list[Tree], cases: list[tuple[str, float]], window: float, ch
             row[f"{t.name}/{first}"] = {
                 key: row[t.name][key] / row[first][key] for key in ("us_per_step", "ns_per_contact_step")
             }
-        out[f"{scene}:{velocity:g}"] = row
+        out[f"{scene}:{velocity:g}" + (f":{start}" if start else "")] = row
     for t in trees:
         base = out[next(iter(out))][t.name]["ns_per_contact_step"]
         for row in out.values():
@@ -137,15 +153,26 @@ def compare(trees: list[Tree], cases: list[tuple[str, float]], window: float, ch
     return out
 
 
+def case(text: str) -> tuple[str, float, str]:
+    """``scene:velocity[:start]`` as (scene, m/s, start window or "")."""
+    scene, velocity, *start = text.split(":")
+    return scene, float(velocity), start[0] if start else ""
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--tree", action="append", required=True, help="NAME=DIR, a grainsim source tree (repeat)")
     p.add_argument("--cases", default="jkr:3.2,jkr:10,jkr:30,jkr:50,sintered:10,sintered:30",
-                   help="scene:velocity (scene jkr, sintered or jkr3d, m/s), comma-separated")
-    p.add_argument("--window", type=float, default=3000.0, help="time units after the first contact")
+                   help="scene:velocity[:start] (scene jkr, sintered or jkr3d, m/s; start one of peer_state's "
+                        "windows, read from --states), comma-separated")
+    p.add_argument("--window", type=float, default=3000.0, help="time units after the first contact (or the start)")
+    p.add_argument("--states", type=Path, default=None,
+                   help="saved window states (peer_lammps.py --states), for cases with a start")
     p.add_argument("--chunk", type=int, default=5000, help="steps per turn")
     a = p.parse_args()
-    cases = [(c.split(":")[0], float(c.split(":")[1])) for c in a.cases.split(",")]
+    cases = [case(c) for c in a.cases.split(",")]
+    if a.states is None and any(start for _, _, start in cases):
+        p.error("cases with a start (scene:velocity:start) need --states")
     trees = []
     for spec in a.tree:
         name, _, path = spec.partition("=")
@@ -155,7 +182,7 @@ def main():
 
     t0 = time.time()
     out = {"machine": machine(), "window": a.window, "chunk": a.chunk,
-           "cases": compare(trees, cases, a.window, a.chunk)}
+           "cases": compare(trees, cases, a.window, a.chunk, a.states and str(a.states.resolve()))}
     out["load_average_end"] = [round(x, 2) for x in os.getloadavg()]
     out["wall_seconds"] = time.time() - t0
     for t in trees:

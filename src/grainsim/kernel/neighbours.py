@@ -63,6 +63,10 @@ def build_pairs(pos, radius, skin, gcont, gn, ci, cj, nli, nlj, posref, cells):
     ``cells`` is scratch space, (4, M) int64 with M >= 2 N a power of two:
     the hash table's heads, each grain's next grain in its bucket, and its
     cell coordinates.
+
+    The order is part of the result (contacts that form in one step take their
+    rows in it): grains i ascending; the 9 cells around i's, x offset then y; in
+    each, the grains j > i in descending order (tests/test_neighbours.py).
     """
     n = pos.shape[0]
     h = cell_size(radius, skin)
