@@ -23,6 +23,8 @@ import os
 import sys
 from pathlib import Path
 
+import numba
+
 from grainsim.jit import cache_root, source_fingerprint
 from grainsim.kernel import template, template3d
 
@@ -267,6 +269,8 @@ def kernel_source(models, touch: int, profile: bool = False, parallel: bool = Fa
         for mark, decorator in PARALLEL.items():
             source = source.replace(mark + "\n", decorator + "\n")
         source = _replace_block(source, "lane_work", ["cforce, lwork,"])
+        # A constant: numba's get_num_threads() would make the kernel uncacheable (a dynamic global).
+        source = _replace_block(source, "grain_lanes", [f"return {numba.config.NUMBA_NUM_THREADS}"])
         source = _replace_block(source, "formation", [
             "status = form_contacts_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts,",
             "                             mdata, lwork)",

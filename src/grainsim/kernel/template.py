@@ -448,25 +448,30 @@ def contact_forces_lanes(
     pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, counts, clock,
     mdata, cforce, lwork,
 ):
-    """:func:`contact_forces` of the multi-threaded kernel, in two parallel regions per step.
+    """:func:`contact_forces` of the multi-threaded kernel, in one parallel region per step.
 
     1. :func:`steady_lanes`: the contacts in L lanes of contiguous blocks (L = ``cgeom.shape[0]``,
-       one scratch block each), every contact's geometry, steady law and its force on grain i
-       and torques into its row of ``cforce``.
-    2. Serially, the contacts the lanes listed, in contact order: the steady cuts' energy into
-       the books, the contacts the steady pass left into ``cpend`` (both as
-       :func:`contact_forces` makes them).
-    3. :func:`gather_forces`: each grain sums its own contacts' steady forces, in ascending
-       contact order, which is the order in which :func:`contact_forces` adds them onto it.
+       one scratch block each): every contact's geometry and steady law, and its sums onto
+       the grains that the lane owns (those whose lowest contact row lies in the lane), as
+       :func:`contact_forces` makes them; the additions onto the other grains (the few at a
+       lane boundary) are deferred, with the contacts the steady pass cut or left.
+    2. Serially, the deferred contacts in lane order and contact order: the steady cuts'
+       energy into the books, the contacts the steady pass left into ``cpend``, the deferred
+       additions onto the grains.
 
     Then the full law of the pending contacts, serially as there (they may break, which moves
-    rows). So every addition to a grain's force and torque and to the energy books happens in
-    the serial kernel's order whatever the number of threads and lanes: the results do not
-    depend on them, bit for bit, and there are no atomics.
+    rows). A grain's owner adds its contacts first and in ascending row order, which puts its
+    lowest ones first; the later lanes' additions follow in lane order and row order: every
+    addition to a grain's force and torque and to the energy books happens in the serial
+    kernel's order whatever the number of threads and lanes, so the results do not depend on
+    them, bit for bit, and there are no atomics.
     """
     n = counts[N_CONTACTS]
     lanes = cgeom.shape[0]
-    steady_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, n, mdata, cforce, cpend, lwork)
+    frc[:, :] = 0.0
+    trq[:] = 0.0
+    steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, gcont, gn, n, mdata, cforce,
+                 cpend, lwork)
     tick(clock, P_STEADY)
     pending = np.int64(0)
     blocks = (n + FORCE_BLOCK - 1) // FORCE_BLOCK
@@ -479,10 +484,15 @@ def contact_forces_lanes(
             if handled == 0.0:
                 cpend[pending] = k
                 pending += 1
-            else:
+                continue
+            if handled == CUT:
                 steady_book(mdata, cmodel[k], cforce[k, F_LOSS])
                 count(clock, C_STEADY_CUTS, 1)
-    gather_forces(frc, trq, ci, gcont, gn, cforce)
+            defer = cforce[k, F_DEFER]
+            if defer == DEFER_I or defer == DEFER_I + DEFER_J:
+                add_to_grain(frc, trq, np.uint64(ci[k]), cforce[k, F_X], cforce[k, F_Y], cforce[k, F_M1])
+            if defer >= DEFER_J:
+                add_to_grain(frc, trq, np.uint64(cj[k]), -cforce[k, F_X], -cforce[k, F_Y], cforce[k, F_M2])
     tick(clock, P_SUMS)
     return full_laws(
         pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, gcont, gn, nli, nlj, counts, clock, mdata,
@@ -490,25 +500,47 @@ def contact_forces_lanes(
     )
 
 
-# Columns of the multi-threaded contact pass's per-contact results (cforce, one row per contact,
-# so that a grain's gather reads one cache line per contact): the force on grain i
-# (world frame), the torques on grains i and j, csteady's HANDLED and S_LOSS.
-F_X, F_Y, F_M1, F_M2, F_HANDLED, F_LOSS = range(6)
+# Columns of the multi-threaded contact pass's rows for the contacts it defers (cforce): the
+# force on grain i (world frame), the torques on grains i and j, csteady's HANDLED and S_LOSS,
+# and which grains' additions were deferred: the sum of DEFER_I (grain i's) and DEFER_J (grain
+# j's), 0.0 for a contact listed only for its cut or for the full law.
+F_X, F_Y, F_M1, F_M2, F_HANDLED, F_LOSS, F_DEFER = range(7)
 F_ROWS = 8  # 64 bytes a contact: one cache line
+DEFER_I, DEFER_J = 1.0, 2.0
+
+
+@jit(inline="always")
+def owned_before(gcont, gn, g, first):
+    """Whether grain g has a contact in a row below ``first`` (an earlier lane owns it)."""
+    for m in range(gn[g]):
+        if gcont[g, m] < first:
+            return True
+    return False
+
+
+@jit(inline="always")
+def add_to_grain(frc, trq, g, fx, fy, m):
+    """Add a force (world frame) and a torque to grain g (one side of :func:`add_to_grains`)."""
+    frc[g, 0] += fx
+    frc[g, 1] += fy
+    trq[g] += m
 
 
 @jit  # <parallel>
-def steady_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, n, mdata, cforce, cpend, lwork):
+def steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, gcont, gn, n, mdata, cforce,
+                 cpend, lwork):
     """:func:`steady_block` of every block of contacts, in L lanes of contiguous blocks: lane l
-    takes blocks ``lane_start(blocks, L, l)`` on in scratch block l, writes each contact's
-    results into its row of ``cforce``, and lists its contacts that the steady pass left
-    or cut, in order, in ``cpend`` from its first contact on, their number in ``lwork[l]``.
+    takes blocks ``lane_start(blocks, L, l)`` on in scratch block l, adds each contact's
+    results onto the grains it owns (see :func:`contact_forces_lanes`) and lists, in order,
+    in ``cpend`` from its first contact on (their number in ``lwork[l]``), the contacts with
+    an addition onto another lane's grain, or that the steady pass left or cut, each with
+    its row of ``cforce``.
 
-    Each lane writes only its own scratch and its own contacts' rows of ``cstate``, ``cptr``,
-    ``cforce`` and ``cpend``: no two threads write the same memory, and what a lane computes
-    does not depend on which thread runs it. A parallel loop cannot take tuples of arrays
-    (numba 0.68), so the laws get the tuples ``(params,)`` made inside it: a steady force
-    reads only its parameters.
+    Each lane writes only its own scratch, its own contacts' rows of ``cstate``, ``cptr``,
+    ``cforce`` and ``cpend``, and its own grains' ``frc`` and ``trq``: no two threads write
+    the same memory, and what a lane computes does not depend on which thread runs it. A
+    parallel loop cannot take tuples of arrays (numba 0.68), so the laws get the tuples
+    ``(params,)`` made inside it: a steady force reads only its parameters.
     """
     lanes = cgeom.shape[0]
     blocks = (n + FORCE_BLOCK - 1) // FORCE_BLOCK
@@ -529,50 +561,32 @@ def steady_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady,
                 b = k - start
                 settle(rot, ci, cj, cmodel, cptr, cstate, steady, k, b)
                 handled = steady[HANDLED, b]
+                if handled == 0.0:
+                    cforce[k, F_HANDLED] = 0.0
+                    cpend[first + listed] = k
+                    listed += 1
+                    continue
+                gi = np.uint64(ci[k])
+                gj = np.uint64(cj[k])
+                defer = 0.0
+                if first > 0:
+                    defer = DEFER_I * owned_before(gcont, gn, gi, first) + DEFER_J * owned_before(gcont, gn, gj, first)
                 fx, fy = world_force(steady[S_FN, b], steady[S_FT, b], geom[G_NCX, b], geom[G_NCY, b])
-                cforce[k, F_X] = fx
-                cforce[k, F_Y] = fy
-                cforce[k, F_M1] = steady[S_M1, b]
-                cforce[k, F_M2] = steady[S_M2, b]
-                cforce[k, F_HANDLED] = handled
-                if handled != 1.0:
+                if defer == 0.0 or defer == DEFER_J:
+                    add_to_grain(frc, trq, gi, fx, fy, steady[S_M1, b])
+                if defer < DEFER_J:
+                    add_to_grain(frc, trq, gj, -fx, -fy, steady[S_M2, b])
+                if defer != 0.0 or handled != 1.0:
+                    cforce[k, F_X] = fx
+                    cforce[k, F_Y] = fy
+                    cforce[k, F_M1] = steady[S_M1, b]
+                    cforce[k, F_M2] = steady[S_M2, b]
+                    cforce[k, F_HANDLED] = handled
                     cforce[k, F_LOSS] = steady[S_LOSS, b]
+                    cforce[k, F_DEFER] = defer
                     cpend[first + listed] = k
                     listed += 1
         lwork[lane] = listed
-
-
-@jit  # <parallel>
-def gather_forces(frc, trq, ci, gcont, gn, cforce):
-    """Each grain's force and torque: the sum of its contacts' steady results in ``cforce``
-    (those the steady pass handled), in ascending contact order, starting from zero: the
-    additions :func:`contact_forces` makes onto the grain, in its order."""
-    for g in prange(gn.shape[0]):
-        fx = 0.0
-        fy = 0.0
-        t = 0.0
-        m = gn[g]
-        last = np.int64(-1)
-        for _ in range(m):
-            # The next contact of the grain in ascending order (a grain has a few).
-            k = np.int64(ci.shape[0])
-            for q in range(m):
-                c = gcont[g, q]
-                if last < c < k:
-                    k = c
-            last = k
-            if cforce[k, F_HANDLED] != 0.0:
-                if ci[k] == g:
-                    fx += cforce[k, F_X]
-                    fy += cforce[k, F_Y]
-                    t += cforce[k, F_M1]
-                else:
-                    fx -= cforce[k, F_X]
-                    fy -= cforce[k, F_Y]
-                    t += cforce[k, F_M2]
-        frc[g, 0] = fx
-        frc[g, 1] = fy
-        trq[g] = t
 
 
 @jit(inline="always")
@@ -838,29 +852,67 @@ def turn_fast(dt, rotf, omega):
             rotf[2 * i + 1] = s0 * ca + c0 * sa
 
 
-@jit  # <parallel counts>
-def kick_drift(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv_inertia, reff):
-    """First half of a step: half kick, drift and turn of every grain (flat (2N,) views).
+@jit(inline="always")
+def grain_lanes():
+    """How many lanes the grain passes split the grains into: one in the serial kernel, in the
+    multi-threaded one numba's thread count (``NUMBA_NUM_THREADS``; a run on fewer threads
+    runs several lanes per thread). Each grain is independent: any split gives the same numbers."""
+    # <generated:grain_lanes>
+    return 1
+    # </generated:grain_lanes>
 
-    Returns how many grains moved farther than sqrt(stale) since the neighbour list was built.
-    """
+
+@jit(inline="always")
+def lane_grains(n, lanes, lane, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv_inertia, reff):
+    """The grains lane ``lane`` of ``lanes`` moves, as views of the grain arrays (flat (2N,) ones
+    included). A grain pass runs its plain loop over them from index 0: a loop over an offset
+    range, or a ``prange`` over the grains, keeps numba's negative-index checks, which stop
+    LLVM vectorising it (measured: 2.2x the serial pass's time on one thread)."""
+    lo = lane_start(n, lanes, lane)
+    hi = lane_start(n, lanes, lane + 1)
+    return (posf[2 * lo: 2 * hi], velf[2 * lo: 2 * hi], frcf[2 * lo: 2 * hi], phi[lo:hi], rotf[2 * lo: 2 * hi],
+            omega[lo:hi], trq[lo:hi], inv_mass[lo:hi], inv_inertia[lo:hi], reff[2 * lo: 2 * hi])
+
+
+@jit(inline="always")
+def kick_drift_grains(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv_inertia, reff):
+    """:func:`kick_drift` of the grains of these arrays, without the fast turns: (far, fast)."""
     far = 0
     fast = 0
-    for i in prange(omega.shape[0]):
+    for i in range(omega.shape[0]):
         vx, vy, w, _, _, _ = kicked(i, dt, velf, frcf, omega, trq, inv_mass, inv_inertia)
         moved, turned = drift(i, dt, stale, vx, vy, w, posf, velf, phi, rotf, omega, reff)
         far += moved
         fast += turned
+    return far, fast
+
+
+@jit  # <parallel counts>
+def kick_drift(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv_inertia, reff):
+    """First half of a step: half kick, drift and turn of every grain (flat (2N,) views), in
+    lanes of contiguous grains (:func:`lane_grains`).
+
+    Returns how many grains moved farther than sqrt(stale) since the neighbour list was built.
+    """
+    lanes = grain_lanes()
+    far = 0
+    fast = 0
+    for lane in prange(lanes):
+        p, v, f, ph, r, o, t, im, ii, rf = lane_grains(omega.shape[0], lanes, lane, posf, velf, frcf, phi, rotf, omega,
+                                                       trq, inv_mass, inv_inertia, reff)
+        f, t = kick_drift_grains(dt, stale, p, v, f, ph, r, o, t, im, ii, rf)
+        far += f
+        fast += t
     if fast:
         turn_fast(dt, rotf, omega)
     return far
 
 
-@jit  # <parallel counts>
-def kick(dt, velf, frcf, omega, trq, inv_mass, inv_inertia):
-    """Second half kick of every grain; returns how many have a velocity that is not finite."""
+@jit(inline="always")
+def kick_grains(dt, velf, frcf, omega, trq, inv_mass, inv_inertia):
+    """:func:`kick` of the grains of these arrays."""
     bad = 0
-    for i in prange(omega.shape[0]):
+    for i in range(omega.shape[0]):
         vx, vy, w, _, _, _ = kicked(i, dt, velf, frcf, omega, trq, inv_mass, inv_inertia)
         velf[2 * i] = vx
         velf[2 * i + 1] = vy
@@ -870,17 +922,49 @@ def kick(dt, velf, frcf, omega, trq, inv_mass, inv_inertia):
 
 
 @jit  # <parallel counts>
-def kick_kick_drift(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv_inertia, reff):
-    """:func:`kick` of one step and :func:`kick_drift` of the next in one pass: (bad, far)."""
+def kick(dt, velf, frcf, omega, trq, inv_mass, inv_inertia):
+    """Second half kick of every grain, in lanes (:func:`lane_grains`); returns how many have a
+    velocity that is not finite."""
+    lanes = grain_lanes()
+    bad = 0
+    for lane in prange(lanes):
+        lo = lane_start(omega.shape[0], lanes, lane)
+        hi = lane_start(omega.shape[0], lanes, lane + 1)
+        bad += kick_grains(dt, velf[2 * lo: 2 * hi], frcf[2 * lo: 2 * hi], omega[lo:hi], trq[lo:hi],
+                           inv_mass[lo:hi], inv_inertia[lo:hi])
+    return bad
+
+
+@jit(inline="always")
+def kick_kick_drift_grains(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv_inertia, reff):
+    """:func:`kick_kick_drift` of the grains of these arrays, without the fast turns: (bad, far, fast)."""
     bad = 0
     far = 0
     fast = 0
-    for i in prange(omega.shape[0]):
+    for i in range(omega.shape[0]):
         vx, vy, w, ax, ay, aw = kicked(i, dt, velf, frcf, omega, trq, inv_mass, inv_inertia)
         bad += non_finite(vx, vy, w)
         moved, turned = drift(i, dt, stale, vx + ax, vy + ay, w + aw, posf, velf, phi, rotf, omega, reff)
         far += moved
         fast += turned
+    return bad, far, fast
+
+
+@jit  # <parallel counts>
+def kick_kick_drift(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv_inertia, reff):
+    """:func:`kick` of one step and :func:`kick_drift` of the next in one pass, in lanes
+    (:func:`lane_grains`): (bad, far)."""
+    lanes = grain_lanes()
+    bad = 0
+    far = 0
+    fast = 0
+    for lane in prange(lanes):
+        p, v, f, ph, r, o, t, im, ii, rf = lane_grains(omega.shape[0], lanes, lane, posf, velf, frcf, phi, rotf, omega,
+                                                       trq, inv_mass, inv_inertia, reff)
+        b, f, t = kick_kick_drift_grains(dt, stale, p, v, f, ph, r, o, t, im, ii, rf)
+        bad += b
+        far += f
+        fast += t
     if fast:
         turn_fast(dt, rotf, omega)
     return bad, far
