@@ -15,6 +15,12 @@
    keeps the serial kernel (below grainsim.simulation.PARALLEL_CONTACTS);
    against it, the multi-threaded kernel forced on (what the threshold saves).
 
+``--lammps``: LAMMPS on the same grains as the large runs' timed chunks (the state they start
+from, fresh contact histories; ``peer_lammps.lammps_input``: JKR + Mindlin + rolling, same dt
+and skin), one MPI rank against ``--threads`` ranks (``mpiexec -n R lmp``, the ``bench``
+extra's ``mpich`` and ``lammps`` wheels, OMP_NUM_THREADS=1): ``--repeats`` chunks of
+``--steps`` steps after one untimed chunk, each chunk's time from LAMMPS's "Loop time" line.
+
 ``--profile``: also where a step's time goes, by phase (grainsim.kernel.clock), for one
 thread and for the multi-threaded kernel on ``--threads`` threads: each phase's share of
 the cycles times the median us per step of the same variant.
@@ -29,7 +35,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -97,6 +108,38 @@ def profiled(start, steps: int, variants: dict, us_per_step: dict) -> dict:
     return out
 
 
+LOOP_TIME = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps")
+
+
+def lammps_ranks(start, steps: int, repeats: int, ranks: int) -> dict:
+    """LAMMPS's seconds per step on 1 and on ``ranks`` MPI ranks, from ``start``'s grains."""
+    # peer_lammps pins OMP_NUM_THREADS (and numba's threads) at import: import it once grainsim's
+    # timings are done; the MPI ranks inherit OMP_NUM_THREADS=1.
+    from peer_lammps import lammps_coefficients, lammps_input
+    from peer_state import write_data
+
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="threads_lammps_") as tmp:
+        data = Path(tmp) / "data.jkr"
+        write_data(data, start, False)
+        script = lammps_input(start, data, False, lammps_coefficients(start))
+        script += "run 0\n" + "".join(f"run {steps} pre no post no\n" for _ in range(repeats + 1))
+        (Path(tmp) / "in.jkr.lmp").write_text(script)
+        mpiexec = Path(sys.executable).with_name("mpiexec")
+        lmp = Path(sys.executable).with_name("lmp")
+        for n in (1, ranks):
+            log = Path(tmp) / f"log.{n}"
+            subprocess.run([str(mpiexec), "-n", str(n), str(lmp), "-in", "in.jkr.lmp", "-log", str(log), "-screen",
+                            "none", "-nocite"], cwd=tmp, check=True, env={**os.environ, "OMP_NUM_THREADS": "1"})
+            loops = [m for m in LOOP_TIME.findall(log.read_text()) if int(m[2]) == steps]
+            assert all(int(m[1]) == n for m in loops), f"LAMMPS ran on {loops[0][1]} ranks, not {n}"
+            times = [float(m[0]) / steps for m in loops[1:]]  # the first chunk after setup is not timed
+            out[f"{n}_ranks"] = {"us_per_step": 1e6 * median(times), "us_per_step_all": [1e6 * t for t in times]}
+    one, more = out["1_ranks"]["us_per_step"], out[f"{ranks}_ranks"]["us_per_step"]
+    out[f"speedup_{ranks}_ranks_over_1"] = one / more
+    return out
+
+
 def ratios(result: dict, base: str) -> dict:
     """Median over repeats of the same-repeat ratio base time / variant time."""
     times = result.pop("times")
@@ -112,6 +155,7 @@ def main() -> None:
     p.add_argument("--threads", type=int, default=min(2, numba.config.NUMBA_NUM_THREADS))
     p.add_argument("--scenes", default="jkr,sintered", help="comma-separated subset of jkr,sintered")
     p.add_argument("--profile", action="store_true", help="also the us per step by phase")
+    p.add_argument("--lammps", action="store_true", help="also LAMMPS on 1 and --threads MPI ranks (jkr scene)")
     a = p.parse_args()
     out = {"machine": {**machine(), "cores_used": a.threads, "cpu_count": os.cpu_count()},
            "parallel_contacts": PARALLEL_CONTACTS, "command_args": vars(a)}
@@ -127,6 +171,8 @@ def main() -> None:
         large["speedup_over_1_thread"] = ratios(large, "1_thread")
         if a.profile:
             large["profile"] = profiled(start, a.steps, variants, large["us_per_step"])
+        if a.lammps and not sintered:
+            large["lammps"] = lammps_ranks(start, a.steps, a.repeats, a.threads)
         small = timed(window_start(sintered, a.small_grains), a.steps, a.repeats, {
             "1_thread": {"threads": 1},
             f"{a.threads}_threads_auto": {"threads": a.threads},

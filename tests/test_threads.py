@@ -1,6 +1,7 @@
 """The multi-threaded kernel (``run.threads``, grainsim.kernel.template.contact_forces_lanes):
 the same numbers bit for bit as the serial kernel, on one thread or two, with any number of
-lanes; small scenes stay on the serial kernel; bad ``run.threads`` values are refused."""
+lanes, grains at the lanes' boundaries included; small scenes stay on the serial kernel; bad
+``run.threads`` values are refused."""
 
 import numba
 import numpy as np
@@ -33,6 +34,17 @@ def hard_collision():
     return sim
 
 
+def boundary_grains(state, lanes):
+    """How many grains have contacts in more than one of ``lanes`` lanes of the contact pass."""
+    blocks = -(-state.n_contacts // FORCE_BLOCK)
+    firsts = [(blocks * lane // lanes) * FORCE_BLOCK for lane in range(1, lanes)]
+    width = state.gcont.shape[1]
+    listed = np.where(np.arange(width)[None, :] < state.gn[:, None], state.gcont, -1)
+    lane = np.searchsorted(firsts, listed, side="right")
+    spread = [len(set(lane[g][listed[g] >= 0])) for g in range(state.n_grains)]
+    return sum(n > 1 for n in spread)
+
+
 def advanced(start, steps, **options):
     sim = Simulation(start.scene, start.dt, start.skin, **options)
     sim.restore_snapshot(start.snapshot())
@@ -45,6 +57,9 @@ def advanced(start, steps, **options):
 def test_parallel_kernel_bit_identical_for_1_and_2_threads():
     start = hard_collision()
     assert start.state.n_contacts > 2 * FORCE_BLOCK
+    # Grains with contacts in two lanes: their additions from the later lane are deferred.
+    for lanes in (2, 3):
+        assert boundary_grains(start.state, lanes) > 0
     steps = 400
     serial = advanced(start, steps)
     # Lanes 2: several rounds of parallel lanes per step; 1 thread with 3 lanes, 2 threads with 2.
@@ -59,33 +74,6 @@ def test_parallel_kernel_bit_identical_for_1_and_2_threads():
         for name in COMPARED:
             assert np.array_equal(getattr(sim.state, name), getattr(serial.state, name)), name
     assert np.array_equal(books[1], books[0]) and np.array_equal(books[2], books[0])
-
-
-def test_gather_sums_each_grain_in_ascending_contact_order():
-    """The per-grain gather adds a grain's contacts in ascending row order whatever the order
-    of its list ``gcont`` (removals leave lists unsorted): the serial kernel's order. Forces
-    1e16, 1, -1e16 sum to 0 in that order and to 1 in the reverse one; a contact the steady
-    pass left (handled 0) is skipped; a grain that is j subtracts."""
-    from grainsim.contact import kernel_models
-    from grainsim.kernel.codegen import load_kernel
-    from grainsim.scenes import scene_models
-
-    models, touch, _ = scene_models(grainsim.load_config({"scene": "pair"}))
-    kernel = load_kernel(kernel_models(models, touch), touch, parallel=True)
-    ci = np.array([0, 0, 0, 0, 2])
-    gcont = np.array([[3, 2, 0, 1], [0, 0, 0, 0], [4, 0, 0, 0]])
-    gn = np.array([4, 1, 1])
-    cforce = np.zeros((5, kernel.F_ROWS))
-    cforce[:, kernel.F_X] = [1e16, 1.0, -1e16, 5.0, 7.0]
-    cforce[:, kernel.F_M1] = [1e16, 1.0, -1e16, 5.0, 7.0]
-    cforce[:, kernel.F_M2] = [2.0, 0.0, 0.0, 0.0, 0.0]
-    cforce[:, kernel.F_HANDLED] = [1.0, 2.0, 1.0, 0.0, 1.0]
-    frc = np.full((3, 2), np.nan)
-    trq = np.full(3, np.nan)
-    kernel.gather_forces(frc, trq, ci, gcont, gn, cforce)
-    assert frc[0, 0] == ((1e16 + 1.0) - 1e16) == 0.0 and trq[0] == 0.0  # in list order: 1.0
-    assert frc[1, 0] == -1e16 and trq[1] == 2.0  # grain 1 is j of contact 0: minus F_X, plus F_M2
-    assert frc[2, 0] == 7.0 and frc[2, 1] == 0.0
 
 
 def test_small_scene_with_two_threads_stays_serial(tmp_path):
