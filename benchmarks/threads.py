@@ -25,7 +25,8 @@ extra's ``mpich`` and ``lammps`` wheels, OMP_NUM_THREADS=1): ``--repeats`` chunk
 thread and for the multi-threaded kernel on ``--threads`` threads: each phase's share of
 the cycles times the median us per step of the same variant.
 
-Prints JSON with the machine and its load average before and after: another
+Prints JSON with the machine (numba's threading layer included: ``NUMBA_THREADING_LAYER``
+picks it) and its load average before and after: another
 job on the cores makes two threads wait for each other at every parallel
 region, so measure on an otherwise idle machine.
 """
@@ -181,6 +182,8 @@ def main() -> None:
         small["speedup_over_1_thread"] = ratios(small, "1_thread")
         out[scene] = {f"2 x {a.grains}": large, f"2 x {a.small_grains}": small}
     out["load_average_after"] = [round(x, 2) for x in os.getloadavg()]
+    out["machine"]["threading_layer"] = numba.threading_layer()  # known once a parallel region ran
+    out["machine"]["omp_wait_policy"] = os.environ.get("OMP_WAIT_POLICY")
     print(json.dumps(out, indent=2))
 
 

@@ -9,8 +9,11 @@ here. Regenerate them only for a change that is meant to alter 2D numbers.
 
 The kernel-source digests were re-derived for issue 14 item 4 (the multi-threaded
 kernel's new passes and the generated call blocks of ``compute_forces`` changed the
-template's text), and again when the re-listing of a broken contact's pair became a helper
-shared with the 3D template; the run digests were kept: the serial kernel's numbers did not move.
+template's text), again when the re-listing of a broken contact's pair became a helper
+shared with the 3D template, and again when the grain passes became loops over lanes of
+views (the serial kernel one lane: the same operations in the same order) and the
+multi-threaded contact pass scattered per lane; the run digests were kept: the serial
+kernel's numbers did not move.
 """
 
 import hashlib
@@ -33,7 +36,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "b7e9a10062504776ca8a66dde00fdff5", "collision": "4f024ba31583b5346a874d7d67763955"}
+KERNELS = {"pair": "09fd8c74b59ab91912fc87f50a35ae69", "collision": "9bf7bf4900dfdc76913b9b8fe799c806"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

@@ -3,6 +3,8 @@ the same numbers bit for bit as the serial kernel, on one thread or two, with an
 lanes, grains at the lanes' boundaries included; small scenes stay on the serial kernel; bad
 ``run.threads`` values are refused."""
 
+import os
+
 import numba
 import numpy as np
 import pytest
@@ -10,7 +12,7 @@ import pytest
 import grainsim
 from grainsim.api import prepare
 from grainsim.configtools import ConfigError
-from grainsim.simulation import AUTO_THREADS, PARALLEL_CONTACTS, Simulation, threads_for
+from grainsim.simulation import AUTO_THREADS, PARALLEL_CONTACTS, THREADING_LAYER, Simulation, threads_for
 from grainsim.state import FORCE_BLOCK
 
 TWO = numba.config.NUMBA_NUM_THREADS >= 2
@@ -74,6 +76,8 @@ def test_parallel_kernel_bit_identical_for_1_and_2_threads():
         for name in COMPARED:
             assert np.array_equal(getattr(sim.state, name), getattr(serial.state, name)), name
     assert np.array_equal(books[1], books[0]) and np.array_equal(books[2], books[0])
+    if os.environ.get("NUMBA_THREADING_LAYER") is None:  # the multi-threaded kernel chose it
+        assert numba.threading_layer() == THREADING_LAYER
 
 
 def test_small_scene_with_two_threads_stays_serial(tmp_path):

@@ -19,15 +19,27 @@ from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, SPHERE, STEADY_ROWS, Stat
 PARALLEL_CONTACTS = 8192
 """Contacts from which a simulation on several threads runs a chunk with the multi-threaded
 kernel (below, the serial one: the same numbers, see grainsim.kernel.template). Entering a
-parallel region costs ~2 us and a step enters four of them (grain pass, touch test, laws,
-gather; docs/performance.md, "One run on all cores"); at 8192 contacts the work the threads
+parallel region costs ~2 us and a step enters three of them (grain pass, touch test, laws
+and sums; docs/performance.md, "One run on all cores"); at 8192 contacts the work the threads
 share is ~100 us a step."""
 
 AUTO_THREADS = 1
-"""What ``run.threads: auto`` gives a single run: one thread, because the multi-threaded kernel
-does not pay yet (measured, docs/performance.md "One run on all cores": 2 x 16384 BCCA, 32 769
-contacts, 0.59x on one thread and 0.17x on two against the serial kernel, at load average
-11-14 on the two cores). Raise it when it does."""
+"""What ``run.threads: auto`` gives a single run: one thread, until the multi-threaded kernel is
+shown to pay on two free cores (docs/performance.md "One run on all cores": 2 x 16384 BCCA,
+32 769 contacts; its second version measured 1.18x on two threads quiet, 0.58x on one; the
+third 0.95x on one thread at load 12, two threads not measurable at that load). Raise it
+when it does."""
+
+
+THREADING_LAYER = "workqueue"
+"""numba's threading layer for the multi-threaded kernel, unless ``NUMBA_THREADING_LAYER`` names
+one (numba picks it at the first parallel region of a process; set here before it). Measured at
+2 x 16384 grains at load average 12 (docs/performance.md, "One run on all cores"): two threads
+against one 2.1x with ``workqueue``, whose idle threads sleep, 0.81x with OpenMP with
+``OMP_WAIT_POLICY=passive``, 0.23x with OpenMP by default (numba's choice here), whose idle
+threads spin and take the CPU from the working ones when other jobs share the cores.
+``workqueue`` must not be entered by two Python threads at once; grainsim's sweeps use
+processes."""
 
 
 def threads_for(setting, auto: int | None = None) -> int:
@@ -39,9 +51,10 @@ def threads_for(setting, auto: int | None = None) -> int:
 
 
 LANES_PER_THREAD = 1
-"""Lanes of the multi-threaded kernel per thread: its parallel loops hand each lane a contiguous
-share of the contacts, of the listed pairs and of the grains, one parallel region per pass and
-step (grainsim.kernel.template.contact_forces_lanes)."""
+"""Lanes of the multi-threaded kernel's contact pass and touch test per thread: their parallel
+loops hand each lane a contiguous share of the contacts and of the listed pairs, one parallel
+region per pass and step (grainsim.kernel.template.contact_forces_lanes; the grain passes take
+``NUMBA_NUM_THREADS`` lanes, grainsim.kernel.template.grain_lanes)."""
 
 
 @attrs.define(eq=False)
@@ -286,6 +299,8 @@ class Simulation:
     def _parallel_kernel(self):
         """The multi-threaded kernel and its scratch (one block per lane), made at first use."""
         if self._parallel is None:
+            if numba.config.THREADING_LAYER == "default":
+                numba.config.THREADING_LAYER = THREADING_LAYER
             self._parallel = (
                 load_kernel(self.models, self.scene.touch, self.profile, parallel=True),
                 np.zeros((self.lanes, GEOMETRY_ROWS, FORCE_BLOCK)),
