@@ -12,10 +12,11 @@ import pytest
 import grainsim
 from grainsim.api import prepare
 from grainsim.configtools import ConfigError
-from grainsim.simulation import AUTO_THREADS, PARALLEL_CONTACTS, THREADING_LAYER, Simulation, threads_for
+from grainsim.simulation import AUTO_THREADS, PARALLEL_CONTACTS, OMP_WAIT_POLICY, Simulation, threads_for
 from grainsim.state import FORCE_BLOCK
 
 TWO = numba.config.NUMBA_NUM_THREADS >= 2
+WAIT_POLICY_GIVEN = os.environ.get("OMP_WAIT_POLICY")
 COMPARED = ("pos", "vel", "phi", "rot", "omega", "frc", "trq", "ci", "cj", "cmodel", "cptr", "cstate", "gcont", "gn",
             "nli", "nlj", "counts")
 
@@ -76,8 +77,8 @@ def test_parallel_kernel_bit_identical_for_1_and_2_threads():
         for name in COMPARED:
             assert np.array_equal(getattr(sim.state, name), getattr(serial.state, name)), name
     assert np.array_equal(books[1], books[0]) and np.array_equal(books[2], books[0])
-    if os.environ.get("NUMBA_THREADING_LAYER") is None:  # the multi-threaded kernel chose it
-        assert numba.threading_layer() == THREADING_LAYER
+    # Set before numba's threads start, unless the environment chose one.
+    assert os.environ["OMP_WAIT_POLICY"] == (WAIT_POLICY_GIVEN or OMP_WAIT_POLICY)
 
 
 def test_small_scene_with_two_threads_stays_serial(tmp_path):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 
 import attrs
@@ -31,15 +32,14 @@ third 0.95x on one thread at load 12, two threads not measurable at that load). 
 when it does."""
 
 
-THREADING_LAYER = "workqueue"
-"""numba's threading layer for the multi-threaded kernel, unless ``NUMBA_THREADING_LAYER`` names
-one (numba picks it at the first parallel region of a process; set here before it). Measured at
-2 x 16384 grains at load average 12 (docs/performance.md, "One run on all cores"): two threads
-against one 2.1x with ``workqueue``, whose idle threads sleep, 0.81x with OpenMP with
-``OMP_WAIT_POLICY=passive``, 0.23x with OpenMP by default (numba's choice here), whose idle
-threads spin and take the CPU from the working ones when other jobs share the cores.
-``workqueue`` must not be entered by two Python threads at once; grainsim's sweeps use
-processes."""
+OMP_WAIT_POLICY = "passive"
+"""OpenMP's wait policy for the multi-threaded kernel unless the environment sets one (OpenMP reads
+it when numba first starts its threads; set before). Measured at 2 x 16384 grains at load
+average 12 (docs/performance.md, "One run on all cores"), two threads against one: 0.81x with
+``passive`` (idle threads sleep), 0.17-0.23x with OpenMP's default (they spin, and take the CPU
+from the working ones when other jobs share the cores); one thread 0.96x and 0.95x of the
+serial kernel. numba's ``workqueue`` layer gave 2.1x and 0.68x on two threads in two runs and
+0.63-0.76x on one (each region hands the work to a sleeping thread)."""
 
 
 def threads_for(setting, auto: int | None = None) -> int:
@@ -299,8 +299,7 @@ class Simulation:
     def _parallel_kernel(self):
         """The multi-threaded kernel and its scratch (one block per lane), made at first use."""
         if self._parallel is None:
-            if numba.config.THREADING_LAYER == "default":
-                numba.config.THREADING_LAYER = THREADING_LAYER
+            os.environ.setdefault("OMP_WAIT_POLICY", OMP_WAIT_POLICY)
             self._parallel = (
                 load_kernel(self.models, self.scene.touch, self.profile, parallel=True),
                 np.zeros((self.lanes, GEOMETRY_ROWS, FORCE_BLOCK)),
