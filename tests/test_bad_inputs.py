@@ -331,9 +331,11 @@ CASES = {
 
 
 def _run_main(capsys, argv):
-    t0 = time.perf_counter()
+    # CPU time, not wall time: refused before any compile or simulation, whatever else runs on the
+    # cores (a wall-time bound failed at 8.6 s with two test workers and a campaign sharing them)
+    t0 = time.process_time()
     code = main(argv)
-    return code, capsys.readouterr().err, time.perf_counter() - t0
+    return code, capsys.readouterr().err, time.process_time() - t0
 
 
 @pytest.mark.parametrize("name", list(CASES))
@@ -349,7 +351,7 @@ def test_refused_cleanly(name, tmp_path, run_dir, capsys):
     assert len(lines) == 1, err
     assert "Traceback" not in err
     assert re.search(expected, lines[0]), lines[0]
-    assert seconds < 5.0, f"{seconds:.1f} s"
+    assert seconds < 5.0, f"{seconds:.1f} s of CPU"
     assert not (work / MARKER).exists(), "a crafted file ran code"
 
 

@@ -34,6 +34,22 @@ def is_partial(name: str) -> bool:
     return name.startswith(".") and name.endswith(PARTIAL_SUFFIX) and name.count(".") >= 3
 
 
+def check_output_path(path: str | os.PathLike) -> None:
+    """Refuse up front a file path that :func:`atomic_output` could not write (a directory, a file
+    where a folder of the path should be, a folder that cannot be written), before the work whose
+    result it is to hold."""
+    path = os.fspath(path)
+    if os.path.isdir(path):
+        raise OutputError(f"{path}: is a directory; expected a file path to write")
+    folder = os.path.dirname(os.path.abspath(path))
+    while not os.path.exists(folder):
+        folder = os.path.dirname(folder)
+    if not os.path.isdir(folder):
+        raise OutputError(f"{path}: {folder} is not a directory; expected a file path in a writable directory")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputError(f"{path}: cannot write in {folder}; expected a file path in a writable directory")
+
+
 @contextlib.contextmanager
 def atomic_output(path: str | os.PathLike) -> Iterator[BinaryIO]:
     """Open a temporary file next to ``path`` for binary writing; on a clean exit

@@ -130,14 +130,14 @@ class State:
         mass = np.array(mass, dtype=np.float64).reshape(n)
         inertia = inertia_factor * mass * np.asarray(radius, dtype=np.float64) ** 2
         return cls(
-            pos=np.array(pos, dtype=np.float64).reshape(n, 2),
-            vel=np.array(vel, dtype=np.float64).reshape(n, 2),
+            pos=np.array(pos, dtype=np.float64, order="C").reshape(n, 2),
+            vel=np.array(vel, dtype=np.float64, order="C").reshape(n, 2),
             frc=np.zeros((n, 2)),
-            phi=np.array(phi, dtype=np.float64).reshape(n),
+            phi=np.array(phi, dtype=np.float64, order="C").reshape(n),
             rot=np.stack([np.cos(phi), np.sin(phi)], axis=1).reshape(n, 2),
-            omega=np.array(omega, dtype=np.float64).reshape(n),
+            omega=np.array(omega, dtype=np.float64, order="C").reshape(n),
             trq=np.zeros(n),
-            radius=np.array(radius, dtype=np.float64).reshape(n),
+            radius=np.array(radius, dtype=np.float64, order="C").reshape(n),
             mass=mass,
             inertia=inertia,
             inv_mass=1.0 / mass,
@@ -166,12 +166,12 @@ class State:
         n = len(radius)
         state = cls.empty(np.zeros((n, 2)), np.zeros((n, 2)), np.zeros(n), np.zeros(n), radius, mass, n_slots,
                           contact_capacity, grain_contacts, inertia_factor, pair_capacity)
-        quat = np.array(quat, dtype=np.float64).reshape(n, 4)
-        state.pos = np.array(pos, dtype=np.float64).reshape(n, 3)
-        state.vel = np.array(vel, dtype=np.float64).reshape(n, 3)
+        quat = np.array(quat, dtype=np.float64, order="C").reshape(n, 4)
+        state.pos = np.array(pos, dtype=np.float64, order="C").reshape(n, 3)
+        state.vel = np.array(vel, dtype=np.float64, order="C").reshape(n, 3)
         state.frc = np.zeros((n, 3))
         state.rot = quat / np.linalg.norm(quat, axis=1)[:, None]
-        state.omega = np.array(omega, dtype=np.float64).reshape(n, 3)
+        state.omega = np.array(omega, dtype=np.float64, order="C").reshape(n, 3)
         state.trq = np.zeros((n, 3))
         state.posref = np.full((n, 3), np.inf)
         state.cptr = np.zeros((len(state.ci), 12))

@@ -130,9 +130,11 @@ def _material(name: str):
 
 def _check_make_arguments(args) -> None:
     """What the generators would only find out later (or never: 2^40 grains): refused up front."""
+    from grainsim.io import check_output_path
     from grainsim.memory import too_large
     from grainsim.validators import STABLE_DT_FACTOR, check_seed, positive_argument
 
+    check_output_path(args.out)
     positive_argument("--radius", args.radius, "m")
     if args.grains < 1:
         raise UsageError(f"--grains must be at least 1, got {args.grains}")
