@@ -57,8 +57,7 @@ def atomic_output(path: str | os.PathLike) -> Iterator[BinaryIO]:
     exception it is removed and ``path`` is left as it was."""
     path = os.fspath(path)
     directory = os.path.dirname(os.path.abspath(path))
-    if os.path.isdir(path):
-        raise OutputError(f"{path}: is a directory; expected a file path to write")
+    check_output_path(path)
     try:
         os.makedirs(directory, exist_ok=True)
         handle, temporary = tempfile.mkstemp(dir=directory, prefix=f".{os.path.basename(path)}.", suffix=PARTIAL_SUFFIX)

@@ -25,11 +25,10 @@ and sums; docs/performance.md, "One run on all cores"); at 8192 contacts the wor
 share is ~100 us a step."""
 
 AUTO_THREADS = 1
-"""What ``run.threads: auto`` gives a single run: one thread, until the multi-threaded kernel is
-shown to pay on two free cores (docs/performance.md "One run on all cores": 2 x 16384 BCCA,
-32 769 contacts; its second version measured 1.18x on two threads quiet, 0.58x on one; the
-third 0.95x on one thread at load 12, two threads not measurable at that load). Raise it
-when it does."""
+"""What ``run.threads: auto`` gives a single run: one thread, because the multi-threaded kernel
+does not pay enough (docs/performance.md "One run on all cores": 2 x 16384 BCCA, 32 769
+contacts, measured quiet: 1.02x on two threads with the passive wait policy, 1.21x with active
+waiting, 0.81x / 0.96x on one, against the serial kernel). Raise it when it does."""
 
 
 OMP_WAIT_POLICY = "passive"
