@@ -38,7 +38,8 @@ from __future__ import annotations
 import math
 
 from grainsim.jit import jit
-from grainsim.pointers3 import sliding_displacement, sliding_force, twist_angle, twisting_force
+from grainsim.pointers import small_angle
+from grainsim.pointers3 import sliding_displacement, sliding_force, small_twist_angle, twist_angle, twisting_force
 from grainsim.vectors3 import add, combine, cross, dot, norm, scale, sub
 from grainsim_sinter import law
 from grainsim_sinter.law import A, E_ROLLING, E_SLIDING, E_STRETCHING, ENECK, KSR, KSS, KST, L0, levers
@@ -83,7 +84,7 @@ def displacements(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever):
     return dist - cs[L0, k], v, zeta, theta_b, theta, twist_angle(nc, t1, t2)
 
 
-@jit
+@jit(inline="always")
 def mode_energies(cs, k, u, zeta, theta_b, phi):
     """(stretching, shear, bending, twisting) energies of neck k."""
     return (0.5 * cs[KSS, k] * u * u, 0.5 * cs[KST, k] * dot(zeta, zeta), 0.5 * cs[KSR, k] * theta_b * theta_b,
@@ -129,12 +130,57 @@ def neck_force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever):
     if e_ss >= e_neck or e_st >= e_neck or e_sr >= e_neck or e_tw >= e_neck:
         book_break(md[1], e_ss, e_st, e_sr, e_tw)
         return ZERO, ZERO, ZERO, 0, n1, n2, t1, t2, 1
+    f, m1, m2 = neck_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, u, v, zeta, theta, twist, radius_lever)
+    return f, m1, m2, 0, n1, n2, t1, t2, 0
+
+
+@jit(inline="always")
+def neck_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, u, v, zeta, theta, twist, radius_lever):
+    """(f, m1, m2) of neck k from its displacements (:func:`displacements`)."""
     h1, h2 = levers(cs, k, ri, rj, radius_lever)
     f, m1, m2 = sliding_force(cs[KST, k], h1, h2, dist, nc, n1, n2, v, zeta)
     ft, mt1, mt2 = twisting_force(cs[KTW, k], dist, nc, t1, t2, twist)
     bend = scale(cs[KSR, k], theta)
     f = combine(1.0, add(f, ft), -cs[KSS, k] * u, nc)
-    return f, add(add(m1, mt1), bend), sub(add(m2, mt2), bend), 0, n1, n2, t1, t2, 0
+    return f, add(add(m1, mt1), bend), sub(add(m2, mt2), bend)
+
+
+@jit(inline="always")
+def steady_force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
+    """:func:`force` of a neck that does not break this step (grainsim.contact, "In 3D"):
+    (f, m1, m2, handled, 0.0).
+
+    As the 2D neck's ``steady_force``: no branch, loop or libm call (the kernel vectorises
+    it), the bending angle by the 2D half-angle series (:func:`grainsim.pointers.small_angle`
+    of tan(theta_b / 2) = |n2 x n1| / (1 - n1 . n2), valid to theta_b = 0.1 rad) and the
+    twist angle by :func:`grainsim.pointers3.small_twist_angle` (atan2's to a few ulp where
+    valid); handled = False for a neck that breaks or bends or twists past either series."""
+    return steady_neck(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2, False)
+
+
+@jit(inline="always")
+def steady_force_radius(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
+    """:func:`steady_force` with the grains' radii as shear levers (``shear_lever: radius``)."""
+    return steady_neck(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2, True)
+
+
+@jit(inline="always")
+def steady_neck(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever):
+    """:func:`steady_force` for either lever (grainsim_sinter.law.levers)."""
+    axis = cross(n2, n1)
+    s = norm(axis)
+    half = s / (1.0 - dot(n1, n2))
+    theta_b = small_angle(half)
+    theta = scale(theta_b / s if s > 0.0 else 1.0, axis)
+    h1, h2 = levers(cs, k, ri, rj, radius_lever)
+    v, zeta = sliding_displacement(h1, h2, nc, n1, n2)
+    phi, ts, tc, small = small_twist_angle(nc, t1, t2)
+    u = dist - cs[L0, k]
+    e_ss, e_st, e_sr, e_tw = mode_energies(cs, k, u, zeta, theta_b, phi)
+    e_neck = cs[ENECK, k]
+    handled = (half <= 0.05) & small & (e_ss < e_neck) & (e_st < e_neck) & (e_sr < e_neck) & (e_tw < e_neck)
+    f, m1, m2 = neck_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, u, v, zeta, theta, (phi, ts, tc), radius_lever)
+    return f, m1, m2, handled, 0.0
 
 
 @jit

@@ -185,11 +185,11 @@ def compiled_functions_3d(params: SinterParams, models, touch: int) -> dict[str,
     """The 3D laws with the grains' radii as shear levers for ``shear_lever: radius``."""
     if params.shear_lever != "radius":
         return {}
-    return {role: f"grainsim_sinter.law3d:{role}_radius" for role in ("force", "energy")}
+    return {role: f"grainsim_sinter.law3d:{role}_radius" for role in ("force", "steady_force", "energy")}
 
 
 THREE_D = Law3D(
-    functions={**{role: f"grainsim_sinter.law3d:{role}" for role in ("init", "force", "energy")},
+    functions={**{role: f"grainsim_sinter.law3d:{role}" for role in ("init", "force", "steady_force", "energy")},
                "site_halfwidth": FUNCTIONS["site_halfwidth"]},
     slots=SLOTS + ("k_tw",),
     ledger=(
