@@ -52,8 +52,7 @@ NO_TAG = np.int64(0)
 # the 2D kernel's rows; grainsim.state): a block's gathered inputs (the centres' offset, both
 # quaternions, the body-frame pointers, the radii), then its steady results.
 G_D, G_QI, G_QJ, G_PTR, G_RI, G_RJ = 0, 3, 7, 11, 23, 24
-G_DIST, G_NC, G_N1, G_N2, G_T1, G_T2 = 25, 26, 29, 32, 35, 38
-G_ROWS = 41
+G_ROWS = 25
 S_F, S_M1, S_M2, S_HANDLED, S_VALUE = 0, 3, 6, 9, 10
 S_ROWS = 11
 BLOCK = 64
@@ -99,38 +98,24 @@ def steady_forces(mdata, cmodel, cstate, geom, steady, start, stop, present):
     of the block (listed in the int64 view of the row after the results), as in 2D. A contact
     whose model has no steady law, or whose law cannot tell, keeps handled = 0."""
     steady[S_HANDLED * BLOCK : S_HANDLED * BLOCK + stop - start] = 0.0
-    geometries(geom, stop - start)
     # <generated:steady_loops>
     pass
     # </generated:steady_loops>
 
 
 @jit(inline="always")
-def geometries(geom, n):
-    """The geometry of the block's first n contacts from their gathered inputs (:func:`gather`):
-    :func:`contact_geometry`'s operations, so its bits, in a loop of its own (LLVM vectorises it;
-    apart from the laws' loops, whose bodies are then shorter, the processor overlaps more of
-    successive contacts), into the rows from G_DIST on."""
-    for b in range(n):
-        dist, nc = direction(rows(geom, G_D, b))
-        qi = (geom[G_QI * BLOCK + b], geom[(G_QI + 1) * BLOCK + b], geom[(G_QI + 2) * BLOCK + b],
-              geom[(G_QI + 3) * BLOCK + b])
-        qj = (geom[G_QJ * BLOCK + b], geom[(G_QJ + 1) * BLOCK + b], geom[(G_QJ + 2) * BLOCK + b],
-              geom[(G_QJ + 3) * BLOCK + b])
-        geom[G_DIST * BLOCK + b] = dist
-        put(geom, G_NC, b, nc)
-        put(geom, G_N1, b, rotated(qi, rows(geom, G_PTR, b)))
-        put(geom, G_N2, b, rotated(qj, rows(geom, G_PTR + 3, b)))
-        put(geom, G_T1, b, rotated(qi, rows(geom, G_PTR + 6, b)))
-        put(geom, G_T2, b, rotated(qj, rows(geom, G_PTR + 9, b)))
-
-
-@jit(inline="always")
 def column(geom, b):
-    """(ri, rj, dist, nc, n1, n2, t1, t2), a law's arguments, from column b of the flat ``geom``
-    (:func:`geometries`)."""
-    return (geom[G_RI * BLOCK + b], geom[G_RJ * BLOCK + b], geom[G_DIST * BLOCK + b], rows(geom, G_NC, b),
-            rows(geom, G_N1, b), rows(geom, G_N2, b), rows(geom, G_T1, b), rows(geom, G_T2, b))
+    """(ri, rj, dist, nc, n1, n2, t1, t2), a law's arguments, from the gathered inputs in column b
+    of the flat ``geom`` (:func:`gather`): :func:`contact_geometry`'s operations, so its bits,
+    computed in the vectorised loop."""
+    dist, nc = direction(rows(geom, G_D, b))
+    qi = (geom[G_QI * BLOCK + b], geom[(G_QI + 1) * BLOCK + b], geom[(G_QI + 2) * BLOCK + b],
+          geom[(G_QI + 3) * BLOCK + b])
+    qj = (geom[G_QJ * BLOCK + b], geom[(G_QJ + 1) * BLOCK + b], geom[(G_QJ + 2) * BLOCK + b],
+          geom[(G_QJ + 3) * BLOCK + b])
+    return (geom[G_RI * BLOCK + b], geom[G_RJ * BLOCK + b], dist, nc, rotated(qi, rows(geom, G_PTR, b)),
+            rotated(qj, rows(geom, G_PTR + 3, b)), rotated(qi, rows(geom, G_PTR + 6, b)),
+            rotated(qj, rows(geom, G_PTR + 9, b)))
 
 
 @jit(inline="always")
