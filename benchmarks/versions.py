@@ -9,7 +9,7 @@ Each tree (a checkout of a grainsim version, e.g. ``git archive main | tar -x
 first on the path (the worker checks that it imported them), under the same
 Python and packages. Every worker builds every case (the standard collision
 of ``common.standard_config``, seed 1: ``jkr`` non-sintered, ``sintered``
-beta 0.7, ``jkr3d`` the non-sintered one in 3D, at the velocity given in m/s), advances it to the first contact
+beta 0.7, ``jkr3d`` and ``sintered3d`` the two in 3D, at the velocity given in m/s), advances it to the first contact
 between the aggregates (untimed) and then through a window of ``--window``
 time units of the tree (T_n in current trees) in chunks of ``--chunk`` steps.
 A case ``scene:velocity:start`` starts instead from the state saved at the start
@@ -61,7 +61,8 @@ def worker(tree: Path) -> None:
         request = json.loads(line)
         if request["op"] == "build":
             scene, velocity, window = request["case"]
-            config = standard_config(scene == "sintered", 1024, velocity, dimensions=3 if scene == "jkr3d" else 2)
+            config = standard_config(scene.startswith("sintered"), 1024, velocity,
+                                     dimensions=3 if scene.endswith("3d") else 2)
             sim, _ = prepare(config)
             if window:
                 from peer_state import load_state, rule, state_path
@@ -163,7 +164,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--tree", action="append", required=True, help="NAME=DIR, a grainsim source tree (repeat)")
     p.add_argument("--cases", default="jkr:3.2,jkr:10,jkr:30,jkr:50,sintered:10,sintered:30",
-                   help="scene:velocity[:start] (scene jkr, sintered or jkr3d, m/s; start one of peer_state's "
+                   help="scene:velocity[:start] (scene jkr, sintered, jkr3d or sintered3d, m/s; start one of peer_state's "
                         "windows, read from --states), comma-separated")
     p.add_argument("--window", type=float, default=3000.0, help="time units after the first contact (or the start)")
     p.add_argument("--states", type=Path, default=None,

@@ -1,0 +1,82 @@
+"""The 3D steady contact pass's parts timed alone: gathers, steady loops, the whole pass.
+
+    python benchmarks/contact_parts3d.py [--grains 1024] [--calls 200] [--repeats 7]
+
+The 3D JKR collision of ``common.standard_config(False, N, dimensions=3)`` at
+t = 0 (its aggregates' own contacts). Per round: ``--calls`` calls of the whole
+contact pass (``compute_forces``, no neighbour-list build), then as many passes
+over the blocks of the kernel's own ``gather`` alone and of ``gather`` plus
+``steady_forces`` (jitted loops over the blocks, as ``contact_forces_steady``
+runs them); the steady loops are the difference of the last two, the sums onto
+the grains and the full law's few contacts what the whole pass has beyond both.
+Prints JSON: medians over the rounds, CPU nanoseconds per contact (CPU time of
+this process: less disturbed than the wall time by other jobs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+import numba
+
+from common import machine, standard_config
+from grainsim.api import prepare
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--grains", type=int, default=1024, help="grains per aggregate")
+    p.add_argument("--calls", type=int, default=200)
+    p.add_argument("--repeats", type=int, default=7)
+    args = p.parse_args()
+    sim, _ = prepare(standard_config(False, args.grains, dimensions=3))
+    sim.advance(10)  # compile / load the kernel outside the timing
+    kernel, s = sim.kernel, sim.state
+    block = kernel.BLOCK
+
+    @numba.njit
+    def blocks(calls, steady, pos, rot, radius, ci, cj, cmodel, cptr, cgeom, csteady, cstate, mdata, n):
+        geom = cgeom.reshape(cgeom.size)
+        results = csteady.reshape(csteady.size)
+        for _ in range(calls):
+            for start in range(0, n, block):
+                stop = min(n, start + block)
+                present = kernel.gather(pos, rot, radius, ci, cj, cmodel, cptr, geom, start, stop)
+                if steady:
+                    kernel.steady_forces(mdata, cmodel, cstate, geom, results, start, stop, present)
+
+    def whole_pass():
+        for _ in range(args.calls):
+            kernel.compute_forces(
+                s.pos, s.rot, s.frc, s.trq, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, s.cgeom,
+                s.csteady, s.gcont, s.gn, s.nli, s.nlj, s.posref, s.cells, s.counts, s.clock, sim.skin, sim.mdata,
+                False,
+            )
+
+    n = s.n_contacts
+    arrays = (s.pos, s.rot, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cgeom, s.csteady, s.cstate, sim.mdata, n)
+    blocks(1, True, *arrays)  # compile the timing loops outside the timing
+
+    def per_contact(run) -> float:
+        t0 = time.process_time()
+        run()
+        return (time.process_time() - t0) / args.calls / n * 1e9
+
+    passes, gathers, both = [], [], []
+    for _ in range(args.repeats):
+        passes.append(per_contact(whole_pass))
+        gathers.append(per_contact(lambda: blocks(args.calls, False, *arrays)))
+        both.append(per_contact(lambda: blocks(args.calls, True, *arrays)))
+    gather, steady = statistics.median(gathers), statistics.median(both)
+    print(json.dumps({
+        "machine": machine(), "contacts": n, "calls_per_round": args.calls, "rounds": args.repeats,
+        "gathers_ns_per_contact": gather, "steady_loops_ns_per_contact": steady - gather,
+        "contact_pass_ns_per_contact": statistics.median(passes),
+    }, indent=1))
+
+
+if __name__ == "__main__":
+    main()
