@@ -4,7 +4,7 @@
 
 The 3D JKR collision of ``common.standard_config(False, N, dimensions=3)`` at
 t = 0 (its aggregates' own contacts). Per round: ``--calls`` calls of the whole
-contact pass (``compute_forces``, no neighbour-list build), then as many passes
+contact pass (``compute_forces``, no neighbour-list build: ``parts3d.contact_pass``), then as many passes
 over the blocks of the kernel's own ``gather`` alone and of ``gather`` plus
 ``steady_forces`` (jitted loops over the blocks, as ``contact_forces_steady``
 runs them); the steady loops are the difference of the last two, the sums onto
@@ -24,6 +24,7 @@ import numba
 
 from common import machine, standard_config
 from grainsim.api import prepare
+from parts3d import contact_pass
 
 
 def main():
@@ -48,14 +49,6 @@ def main():
                 if steady:
                     kernel.steady_forces(mdata, cmodel, cstate, geom, results, start, stop, present)
 
-    def whole_pass():
-        for _ in range(args.calls):
-            kernel.compute_forces(
-                s.pos, s.rot, s.frc, s.trq, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, s.cgeom,
-                s.csteady, s.gcont, s.gn, s.nli, s.nlj, s.posref, s.cells, s.counts, s.clock, sim.skin, sim.mdata,
-                False,
-            )
-
     n = s.n_contacts
     arrays = (s.pos, s.rot, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cgeom, s.csteady, s.cstate, sim.mdata, n)
     blocks(1, True, *arrays)  # compile the timing loops outside the timing
@@ -67,7 +60,7 @@ def main():
 
     passes, gathers, both = [], [], []
     for _ in range(args.repeats):
-        passes.append(per_contact(whole_pass))
+        passes.append(contact_pass(sim, args.calls) / n * 1e9)
         gathers.append(per_contact(lambda: blocks(args.calls, False, *arrays)))
         both.append(per_contact(lambda: blocks(args.calls, True, *arrays)))
     gather, steady = statistics.median(gathers), statistics.median(both)

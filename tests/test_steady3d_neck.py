@@ -10,17 +10,11 @@ import pytest
 
 import grainsim
 from grainsim.api import prepare
-from grainsim.vectors3 import turn_about
 from grainsim_sinter import law, law3d
+from test_steady3d import contact_args, copied, turned
 
 CONFIG = Path(__file__).parent.parent / "configs" / "3d" / "bcca_beta07.yaml"
 SMALL = ["collision.aggregates=[{generator: bcca, grains: 32}]", "collision.impact_parameter=2", "run.max_time=60"]
-
-
-def contact_args(sim, k):
-    s = sim.state
-    i, j = s.ci[k], s.cj[k]
-    return (s.radius[i], s.radius[j]) + tuple(sim.kernel.contact_geometry(s.pos, s.rot, s.cptr, k, i, j))
 
 
 @pytest.fixture(scope="module")
@@ -59,7 +53,7 @@ def test_steady_force_is_force_on_a_collision(window, lever):
             if not ok:
                 continue
             handled += 1
-            books = tuple(a.copy() for a in md)
+            books = copied(md)
             g, g1, g2, cut, *_, broken = full(books, cs, k, *args)
             assert not cut and not broken, (step, k)
             assert np.array_equal(books[1], md[1]), "a handled neck books nothing in the full law"
@@ -68,10 +62,6 @@ def test_steady_force_is_force_on_a_collision(window, lever):
             assert np.abs(np.subtract(f, g)).max() < fscale, (step, k, f, g)
             assert np.abs(np.subtract(m1, g1)).max() < tscale and np.abs(np.subtract(m2, g2)).max() < tscale
     assert total > 300 and handled >= 0.9 * total, (handled, total)
-
-
-def turned(v, axis, angle):
-    return turn_about(v, axis, math.cos(angle), math.sin(angle))
 
 
 @pytest.mark.parametrize("past", ["bend", "bend_series", "twist_series", "stretch"])
@@ -100,5 +90,5 @@ def test_steady_force_declines_breaks_and_large_angles(window, past):
         dist = cs[law.L0, k] + 2.0 * math.sqrt(cs[law.ENECK, k] / cs[law.KSS, k])
     args = (ri, rj, dist, nc, n1, n2, t1, t2)
     assert not law3d.steady_force(md, cs, k, *args)[3]
-    broken = law3d.force(tuple(a.copy() for a in md), cs, k, *args)[-1]
+    broken = law3d.force(copied(md), cs, k, *args)[-1]
     assert broken or past.endswith("series")
