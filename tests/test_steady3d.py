@@ -23,6 +23,20 @@ def copied(md):
     return tuple(a.copy() for a in md)
 
 
+def full_law_agrees(force, md, cs, k, args, steady, step):
+    """The full law ``force`` makes no cut and no break of contact k (it books nothing) and gives
+    the steady law's force and torques ``steady`` to 1e-12 of their scale."""
+    books = copied(md)
+    g, g1, g2, cut, *_, broken = force(books, cs, k, *args)
+    assert not cut and not broken, (step, k)
+    assert np.array_equal(books[1], md[1]), "a handled contact books nothing in the full law"
+    f, m1, m2 = steady
+    fscale = max(1e-12 * np.linalg.norm(g), 1e-30)
+    tscale = max(1e-12 * max(np.linalg.norm(g1), np.linalg.norm(g2)), 1e-37)
+    assert np.abs(np.subtract(f, g)).max() < fscale, (step, k, f, g)
+    assert np.abs(np.subtract(m1, g1)).max() < tscale and np.abs(np.subtract(m2, g2)).max() < tscale
+
+
 def contact_args(sim, k):
     s = sim.state
     i, j = s.ci[k], s.cj[k]
@@ -63,14 +77,7 @@ def test_steady_force_is_force_on_a_collision(window):
             if not ok:
                 continue
             handled += 1
-            books = copied(md)
-            g, g1, g2, cut, *_, broken = law3d.force(books, cs, k, *args)
-            assert not cut and not broken, (step, k)
-            assert np.array_equal(books[1], md[1]), "a handled contact books nothing in the full law"
-            fscale = max(1e-12 * np.linalg.norm(g), 1e-30)
-            tscale = max(1e-12 * max(np.linalg.norm(g1), np.linalg.norm(g2)), 1e-37)
-            assert np.abs(np.subtract(f, g)).max() < fscale, (step, k, f, g)
-            assert np.abs(np.subtract(m1, g1)).max() < tscale and np.abs(np.subtract(m2, g2)).max() < tscale
+            full_law_agrees(law3d.force, md, cs, k, args, (f, m1, m2), step)
             assert y == pytest.approx(cs[law3d.Y, k], rel=1e-13, abs=0)
     assert total > 600 and handled >= 0.75 * total, (handled, total)
 

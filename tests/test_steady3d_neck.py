@@ -11,7 +11,7 @@ import pytest
 import grainsim
 from grainsim.api import prepare
 from grainsim_sinter import law, law3d
-from test_steady3d import contact_args, copied, turned
+from test_steady3d import contact_args, copied, full_law_agrees, turned
 
 CONFIG = Path(__file__).parent.parent / "configs" / "3d" / "bcca_beta07.yaml"
 SMALL = ["collision.aggregates=[{generator: bcca, grains: 32}]", "collision.impact_parameter=2", "run.max_time=60"]
@@ -53,14 +53,7 @@ def test_steady_force_is_force_on_a_collision(window, lever):
             if not ok:
                 continue
             handled += 1
-            books = copied(md)
-            g, g1, g2, cut, *_, broken = full(books, cs, k, *args)
-            assert not cut and not broken, (step, k)
-            assert np.array_equal(books[1], md[1]), "a handled neck books nothing in the full law"
-            fscale = max(1e-12 * np.linalg.norm(g), 1e-30)
-            tscale = max(1e-12 * max(np.linalg.norm(g1), np.linalg.norm(g2)), 1e-37)
-            assert np.abs(np.subtract(f, g)).max() < fscale, (step, k, f, g)
-            assert np.abs(np.subtract(m1, g1)).max() < tscale and np.abs(np.subtract(m2, g2)).max() < tscale
+            full_law_agrees(full, md, cs, k, args, (f, m1, m2), step)
     assert total > 300 and handled >= 0.9 * total, (handled, total)
 
 
