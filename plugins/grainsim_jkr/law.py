@@ -341,6 +341,17 @@ def steady_plain(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
 
 
 @jit(inline="always")
+def steady_cut_due(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
+    """Whether contact k rolls past xi_c, so that :func:`steady_plain` (and its
+    ``dissipated`` twin: the test does not read the normal offset) declines it for the
+    rolling cut: the test of :func:`steady_law`, without the rest of the law. The kernel
+    counts it over a block to choose the block's path (grainsim.kernel.template.steady_forces)."""
+    xi_c = md[0][P_XI_C]
+    xi2, _ = rolling_sliding(cs[RSTAR, k], ri, rj, ncx, ncy, n1x, n1y, n2x, n2y)
+    return xi2 > xi_c * xi_c
+
+
+@jit(inline="always")
 def steady_plain_dissipated(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
     """:func:`steady_plain` of a contact born in equilibrium (``snap_in: dissipated``)."""
     return steady_law(md, cs, k, ri + rj - dist - cs[OFFSET, k], True, False, ri, rj, dist, ncx, ncy, n1x, n1y, n2x,

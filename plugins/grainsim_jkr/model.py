@@ -274,7 +274,10 @@ THREE_D = Law3D(
 )
 """The 3D law: normal, rolling, sliding and twisting on contact pointers (grainsim_jkr.law3d)."""
 
-FUNCTIONS = {role: f"grainsim_jkr.law:{role}" for role in ("init", "force", "steady_force", "steady_plain", "energy")}
+FUNCTIONS = {
+    role: f"grainsim_jkr.law:{role}" for role in (
+        "init", "force", "steady_force", "steady_plain", "steady_cut_due", "energy")
+}
 
 MODEL = ContactModel(
     name="jkr",

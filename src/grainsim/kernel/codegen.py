@@ -82,7 +82,8 @@ def _indented(lines: list[str], levels: int) -> list[str]:
 
 def _steady_loops(models) -> list[str]:
     """One loop over the contacts per model with a steady force (masked when the scene has several),
-    and for a model with a ``steady_plain`` law, ``steady_force`` on the contacts that declined."""
+    and for a model with a ``steady_plain`` law, ``steady_force`` on the contacts that declined, or,
+    with ``steady_cut_due`` and many contacts due a cut, ``steady_force`` alone."""
     lines = []
     several = len(models) > 1
     for i, model in enumerate(models):
@@ -91,26 +92,29 @@ def _steady_loops(models) -> list[str]:
         results = {"S_FN": "fn", "S_FT": "ft", "S_M1": "m1", "S_M2": "m2", "HANDLED": "1.0 if handled else 0.0",
                    "S_VALUE": "value"}
         outputs = "fn, ft, m1, m2, handled, value"
+        cuts = {}
         if model.steady_cut is not None:
             outputs += ", cut, n1x, n1y, n2x, n2y, loss"
-            results.update({"HANDLED": "(2.0 if cut else 1.0) if handled else 0.0", "S_LOSS": "loss",
-                            "S_N1X": "n1x", "S_N1Y": "n1y", "S_N2X": "n2x", "S_N2Y": "n2y"})
-        # Into the flat view, at constant row offsets: LLVM then sees that the rows
-        # cannot overlap and needs no run-time alias check per row (with 11 rows
-        # of a (rows, B) array it gave up vectorising).
-        stores = [f"steady[{row} * FORCE_BLOCK + b] = {value}" for row, value in results.items()]
+            cuts = {"HANDLED": "(2.0 if cut else 1.0) if handled else 0.0", "S_LOSS": "loss", "S_N1X": "n1x",
+                    "S_N1Y": "n1y", "S_N2X": "n2x", "S_N2Y": "n2y"}
 
         def body(role):
-            return [f"{outputs} = {role}_{i}(mdata[{i}], cstate, k, {GEOMETRY})"] + stores
+            # Into the flat view, at constant row offsets: LLVM then sees that the rows
+            # cannot overlap and needs no run-time alias check per row (with 11 rows
+            # of a (rows, B) array it gave up vectorising). steady_plain cuts nothing:
+            # the rows of a cut, read only after one, are left alone.
+            rows = results if role == "steady_plain" else {**results, **cuts}
+            return [f"{outputs} = {role}_{i}(mdata[{i}], cstate, k, {GEOMETRY})"] + [
+                f"steady[{row} * FORCE_BLOCK + b] = {value}" for row, value in rows.items()]
 
-        def block(role):
+        def block(body_lines, mask):
             # k unsigned: a signed index gets numba's negative-index wraparound,
             # which LLVM cannot vectorise (measured: 11 against 3.4 ns per contact).
             head = ["for b in range(stop - start):", "    k = np.uint64(start + b)"]
-            if several:
+            if several and mask:
                 # Masked stores: LLVM vectorises the loop over all contacts.
-                return head + [f"    if cmodel[k] == {i}:"] + _indented(body(role), 2)
-            return head + _indented(body(role), 1)
+                return head + [f"    if cmodel[k] == {i}:"] + _indented(body_lines, 2)
+            return head + _indented(body_lines, 1)
 
         def listed(declined, role, otherwise):
             # A few contacts: a loop over their columns only (template.steady_forces).
@@ -125,9 +129,16 @@ def _steady_loops(models) -> list[str]:
                 *_indented(otherwise, 1),
             ]
 
-        whole = block("steady_force")
+        whole = block(body("steady_force"), True)
         if model.has("steady_plain"):
-            whole = block("steady_plain") + listed(True, "steady_force", whole)
+            plain = block(body("steady_plain"), True) + listed(True, "steady_force", whole)
+            if model.has("steady_cut_due"):
+                # Many contacts due a cut (template.ROLLING): steady_force alone, one pass.
+                mask = f" & (cmodel[k] == {i})" if several else ""
+                due = [f"due += steady_cut_due_{i}(mdata[{i}], cstate, k, {GEOMETRY}){mask}"]
+                plain = ["due = np.int64(0)", *block(due, False), "if due * ROLLING > stop - start:",
+                         *_indented(whole, 1), "else:", *_indented(plain, 1)]
+            whole = plain
         # A block without contacts of the model skips its loops, a block with few loops over their columns.
         lines += [f"if present & {1 << i}:"] + _indented(listed(False, "steady_force", whole), 1) if several else whole
     if any("columns" in line for line in lines):
