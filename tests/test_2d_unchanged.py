@@ -12,8 +12,9 @@ kernel's new passes and the generated call blocks of ``compute_forces`` changed 
 template's text), again when the re-listing of a broken contact's pair became a helper
 shared with the 3D template, and again when the grain passes became loops over lanes of
 views (the serial kernel one lane: the same operations in the same order) and the
-multi-threaded contact pass scattered per lane; the run digests were kept: the serial
-kernel's numbers did not move.
+multi-threaded contact pass scattered per lane, and again when a block of the steady pass
+with many contacts due a rolling cut came to run ``steady_force`` alone (``ROLLING``); the
+run digests were kept: the serial kernel's numbers did not move.
 """
 
 import hashlib
@@ -36,7 +37,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "09fd8c74b59ab91912fc87f50a35ae69", "collision": "9bf7bf4900dfdc76913b9b8fe799c806"}
+KERNELS = {"pair": "3953556264057eca072107d83b06650f", "collision": "f4ebc41871e71f758cae8db30c46d7e4"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

@@ -230,6 +230,8 @@ def test_steady_force_is_force(case):
     if model.has("steady_plain"):
         # The common path of the steady pass: the same numbers, bit for bit.
         assert function(model, "steady_plain")(pair.md, pair.cs, 0, *g) == results
+    if model.has("steady_cut_due"):
+        assert not function(model, "steady_cut_due")(pair.md, pair.cs, 0, *g), "no cut is due below xi_c"
     if model.steady_cut is not None:
         rolls, *pointers, loss = cut
         assert not rolls and tuple(pointers) == g[5:] and loss == 0.0
@@ -271,6 +273,8 @@ def test_steady_cut_is_force(name, ratio, offset, direction, roll, slip):
     assert handled and rolls
     if model.has("steady_plain"):
         assert not function(model, "steady_plain")(pair.md, pair.cs, 0, *g)[4], "steady_plain must decline a cut"
+    if model.has("steady_cut_due"):
+        assert function(model, "steady_cut_due")(pair.md, pair.cs, 0, *g), "the cut must be due"
     entry = [e.name for e in model.ledger].index(model.steady_cut)
     booked = pair.md[1][entry]
     f = pair.force(pair.md, pair.cs, 0, *g)

@@ -72,26 +72,26 @@ def geometry(cgeom, b):
             *cgeom[G_N1X: G_N2Y + 1, b])
 
 
-@pytest.mark.parametrize("share", [0.0, 0.1, 0.2, 0.5, 1.0])
+@pytest.mark.parametrize("share", [0.0, 0.5 / ROLLING, 2.0 / ROLLING, 0.5, 1.0])
 def test_rolling_blocks_give_the_scalar_laws(touching, share):
-    """A share of a block's contacts made to roll past xi_c (0.1: the columns path, 0.2 and more:
-    above 1 / ROLLING, steady_force alone; 0.5 and 1.0 above 1 / MINORITY as well)."""
+    """A share of a block's contacts made to roll past xi_c (half of 1 / ROLLING: the columns
+    path; twice that and more: steady_force alone; 0.5 and 1.0 above 1 / MINORITY as well)."""
     sim = touching
     n = sim.state.n_contacts
     assert n >= 40, n
     md = sim.mdata[0]
     xi_c = md[0][law.P_XI_C]
     rstar = sim.state.cstate[law.RSTAR, :n]
-    chosen = np.arange(n)[: round(share * n)]
+    chosen = np.arange(n)[: max(1, round(share * n)) if share else 0]
     # |xi| = 3 xi_c or more: well past the cut.
     cptr = rolled_by(sim, chosen, 1.5 * xi_c / rstar.min())
     cgeom, steady = block(sim, cptr, n)
     cs = sim.state.cstate
     due = [law.steady_cut_due(md, cs, k, *geometry(cgeom, k)) for k in range(n)]
     assert [k for k in range(n) if due[k]] == list(chosen)
-    if share == 0.1:
+    if share * ROLLING < 1.0:
         assert ROLLING * sum(due) < n and MINORITY * sum(due) < n, "the share must take the columns path"
-    elif share > 0:
+    else:
         assert ROLLING * sum(due) > n, "the share must take steady_force alone"
     cuts = 0
     for k in range(n):

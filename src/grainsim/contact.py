@@ -73,6 +73,14 @@ Optional, and worth it for speed: the common case of ``force`` alone::
         (:func:`grainsim.kernel.template.steady_forces`). A choice that
         replaces ``steady_force`` and not ``steady_plain`` drops it.
 
+    steady_cut_due(md, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y) -> bool
+        a model with a ``steady_plain`` may name this too: whether the contact
+        is due the cut ``steady_plain`` declines it for, a cheap test under the
+        rules of ``steady_force``. The kernel counts it over a block of contacts
+        and, when many are due (``grainsim.kernel.template.ROLLING``), runs
+        ``steady_force`` alone over the block. A guide to speed only: the
+        numbers are the same whichever path a block takes.
+
 In 3D (``dimensions: 3``, :mod:`grainsim.kernel.template3d`) a model names other
 functions, in :attr:`ContactModel.three_d` (a :class:`Law3D`); vectors are 3-tuples
 ``(x, y, z)`` of floats, ``nc`` from grain j to grain i, ``n1, n2`` the world-frame

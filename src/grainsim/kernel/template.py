@@ -110,7 +110,7 @@ MINORITY = 4
 """A model with fewer than 1 / MINORITY of a block's contacts, or a ``steady_plain`` law that
 declined fewer than that, gets a loop over those contacts' columns only (see :func:`steady_forces`)."""
 
-ROLLING = 8
+ROLLING = 16
 """A block in which more than 1 / ROLLING of the contacts are due a spring cut (their model's
 ``steady_cut_due``) runs ``steady_force`` alone over them rather than ``steady_plain`` then
 ``steady_force`` (see :func:`steady_forces`)."""
