@@ -7,7 +7,7 @@ import numpy as np
 
 import grainsim
 from grainsim.api import prepare
-from grainsim.kernel.template import HANDLED, MINORITY
+from grainsim.kernel.template import CUT, HANDLED, MINORITY, S_LOSS
 
 
 def sintered_touching():
@@ -45,5 +45,9 @@ def test_minority_columns_give_the_masked_numbers():
     assert np.array_equal(sim.state.cstate, cstate), "the steady pass must not write the state"
     assert np.all(block[HANDLED, :n][models == jkr] != 0.0), "the JKR contacts must take the steady path"
     for k in range(n):
-        # One contact alone is its model's whole block: the masked loop.
-        assert np.array_equal(steady(sim, k, k + 1)[:, 0], block[:, k]), (k, models[k])
+        # One contact alone is its model's whole block: the masked loop. The rows of a cut
+        # (S_LOSS on) hold something only after one: steady_plain leaves them alone.
+        alone = steady(sim, k, k + 1)[:, 0]
+        rows = slice(None) if block[HANDLED, k] == CUT else slice(S_LOSS)
+        assert alone[HANDLED] == block[HANDLED, k], (k, models[k])
+        assert np.array_equal(alone[rows], block[rows, k]), (k, models[k])
