@@ -223,3 +223,23 @@ def test_committed_doc_and_figure_list():
     assert {job.figure for job in JOBS} <= set(FIGURES)
     sweeps_doc = (REPO / "docs" / "sweeps.md").read_text()
     assert all(f"`{name}`" in sweeps_doc for name in FIGURES)
+
+
+def _compacted_runs(outcomes: dict) -> list:
+    """Entries of one run per Vc: ``outcomes`` maps Vc to its outcome, or None for a pending run."""
+    from grainsim.validation.campaigns import Entry
+
+    return [Entry("compacted", f"p{v}", i, "pending" if o is None else "done", {"collision.velocity": v}, {},
+                  {"velocity": v}, None if o is None else {"outcome": o}, None)
+            for i, (v, o) in enumerate(outcomes.items())]
+
+
+@pytest.mark.parametrize("outcomes, decision", [
+    ({3.0: "bouncing", 5.0: None, 10.0: None}, statements.NOT_RUN),       # one bounce, two Vc still to run
+    ({3.0: "bouncing", 5.0: "bouncing", 10.0: None}, statements.AGREE),   # a range already
+    ({3.0: "bouncing", 5.0: "sticking", 10.0: None}, statements.DISAGREE),  # grows above a bounce
+    ({3.0: "bouncing", 5.0: "fragmentation", 10.0: "fragmentation"}, statements.DISAGREE),  # all run, one bounce
+    ({3.0: "sticking", 5.0: "fragmentation", 10.0: None}, statements.DISAGREE),  # one Vc left: no range of two
+])
+def test_bounce_over_a_range_waits_for_the_velocities_that_could_make_one(outcomes, decision):
+    assert statements.bounce_over_range(_compacted_runs(outcomes)).decision == decision

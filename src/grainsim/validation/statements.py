@@ -61,7 +61,9 @@ CRITERIA = {
         "excludes the factor-1.5 band"
     ),
     "bounce over a range rather than grow": (
-        "the majority outcome is `bouncing` at two or more Vc, and `sticking` at no Vc above the lowest bouncing one"
+        "the majority outcome is `bouncing` at two or more Vc, and `sticking` at no Vc above the lowest bouncing one;"
+        " undecided while fewer than two Vc bounce, none sticks above a bouncing one, and the Vc with no finished"
+        " run yet could still make two"
     ),
     "rolling cannot proceed": f"rolling-friction share at beta 0.7 < {ROLLING_CUT} x the non-sintered share (same Vc)",
     "few necks break": f"necks broken in all modes per initial neck < {FEW_NECKS}",
@@ -247,15 +249,23 @@ def critical_velocities(sel) -> Verdict:
 
 
 def bounce_over_range(sel) -> Verdict:
-    classes = []
+    classes, unrun = [], 0
     for v, point in _by_velocity(sel):
         if _summaries(point):
             winner = max(("sticking", "bouncing", "fragmentation"), key=lambda o: _count(point, o))
             classes.append((v, winner))
+        else:
+            unrun += 1
     bouncing = [v for v, c in classes if c == "bouncing"]
     if not classes:
         return Verdict(runs_done(sel), NOT_RUN)
-    ok = len(bouncing) >= 2 and not any(c == "sticking" and v > min(bouncing) for v, c in classes)
+    grows_above = bool(bouncing) and any(c == "sticking" and v > min(bouncing) for v, c in classes)
+    if grows_above:
+        ok = False
+    elif len(bouncing) >= 2:
+        ok = True
+    else:
+        ok = None if len(bouncing) + unrun >= 2 else False  # the unrun Vc could still make a range
     number = ", ".join(f"{v:g}: {c}" for v, c in classes)
     return Verdict(f"majority outcome by Vc (m/s): {number} ({runs_done(sel)})", _decision(ok))
 
