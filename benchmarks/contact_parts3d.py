@@ -22,9 +22,8 @@ import time
 
 import numba
 
-from common import machine, standard_config
-from grainsim.api import prepare
-from parts3d import contact_pass
+from common import machine
+from parts3d import contact_pass, timing_scene
 
 
 def main():
@@ -33,8 +32,7 @@ def main():
     p.add_argument("--calls", type=int, default=200)
     p.add_argument("--repeats", type=int, default=7)
     args = p.parse_args()
-    sim, _ = prepare(standard_config(False, args.grains, dimensions=3))
-    sim.advance(10)  # compile / load the kernel outside the timing
+    sim = timing_scene(args.grains)
     kernel, s = sim.kernel, sim.state
     block = kernel.BLOCK
 

@@ -43,14 +43,21 @@ def whole_steps(sim, steps: int) -> float:
     return (time.process_time() - t0) / steps
 
 
+
+def timing_scene(grains: int):
+    """The 2 x ``grains`` 3D BCCA collision at its start, its kernel compiled or loaded
+    (outside any timing)."""
+    sim, _ = prepare(standard_config(False, grains, dimensions=3))
+    sim.advance(10)
+    return sim
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--grains", type=int, default=1024, help="grains per aggregate")
     p.add_argument("--steps", type=int, default=200)
     p.add_argument("--repeats", type=int, default=9)
     args = p.parse_args()
-    sim, _ = prepare(standard_config(False, args.grains, dimensions=3))
-    sim.advance(10)  # compile / load the kernel outside the timing
+    sim = timing_scene(args.grains)
     contact_pass(sim, 1)
     steps, contacts = [], []
     for r in range(args.repeats):
