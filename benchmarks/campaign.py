@@ -46,6 +46,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from contextlib import closing
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -99,7 +100,7 @@ def sample_sweep(base: Path, points: list[tuple[float, float]], max_time: float 
 
 def finished_runs(store: Path) -> list[dict]:
     """The finished runs of a sweep store, read as plain SQL so that any tree's store schema reads."""
-    with sqlite3.connect(f"file:{store}?mode=ro", uri=True) as conn:
+    with closing(sqlite3.connect(f"file:{store}?mode=ro", uri=True)) as conn:
         rows = conn.execute("SELECT params, run_seconds, summary FROM runs WHERE status = 'done'").fetchall()
     runs = []
     for params, seconds, summary in rows:
@@ -201,11 +202,15 @@ def main():
     p.add_argument("--campaign", action="append", help="a sweep file to project (repeat; default: the validation"
                    " campaigns)")
     a = p.parse_args()
-    bases = dict(spec.split("=", 1) for spec in a.base)
-    stop_rules = dict(spec.split("=", 1) for spec in a.stop_rule)
+
+    def named(specs: list[str], option: str) -> dict[str, str]:
+        if bad := [spec for spec in specs if "=" not in spec]:
+            p.error(f"{option} takes NAME=VALUE, got {', '.join(bad)}")
+        return dict(spec.split("=", 1) for spec in specs)
+
+    bases, stop_rules = named(a.base, "--base"), named(a.stop_rule, "--stop-rule")
     trees = []
-    for spec in a.tree:
-        tree_name, _, path = spec.partition("=")
+    for tree_name, path in named(a.tree, "--tree").items():
         base = Path(bases.pop(tree_name, Path(path) / "configs/validation/bcca_base.yaml"))
         if not base.is_file():
             p.error(f"tree {tree_name}: no base config {base}; a tree from before configs/validation takes"
