@@ -72,21 +72,35 @@ def profile_totals(clock) -> dict:
     """A profiling kernel's ``State.clock`` (grainsim.kernel.clock) as named totals: each
     phase's share of the cycles spent stepping, and the counts (per step where it says so)."""
     # Imported here: benchmarks/versions.py runs this module under trees without profiling kernels.
-    from grainsim.kernel.clock import COUNTS, LAST, PHASES
+    from grainsim.kernel.clock import COUNTS, PHASES
 
     cycles = dict(zip(PHASES, clock[: len(PHASES)].astype(float)))
     cycles.pop("outside")
-    counts = dict(zip(COUNTS, (int(c) for c in clock[len(PHASES) : LAST])))
+    counts = dict(zip(COUNTS, (int(c) for c in clock[len(PHASES) : len(PHASES) + len(COUNTS)])))
     steps = max(1, counts["steps"])
     total = sum(cycles.values()) or 1.0
     return {
         "phase_share": {name: c / total for name, c in cycles.items()},
+        **lane_shares(clock, total),
         "steps": counts["steps"],
         "contact_steps": counts["contact_steps"],
         "rebuilds_per_1000_steps": 1000.0 * counts["rebuilds"] / steps,
         "steady_cuts_per_step": counts["steady_cuts"] / steps,
         "full_law_contacts_per_step": counts["full_law_contacts"] / steps,
+        "listed_per_step": counts.get("listed", 0) / steps,
+        "deferred_additions_per_step": counts.get("deferred_additions", 0) / steps,
     }
+
+
+def lane_shares(clock, total: float) -> dict:
+    """The busy cycles of each timed lane of the multi-threaded contact pass as a share of ``total``
+    (nothing for a tree whose clock has no lane slots, or a kernel that booked none)."""
+    from grainsim.kernel import clock as phases
+
+    first = getattr(phases, "LANE_BUSY", None)
+    if first is None or not clock[first : first + phases.LANE_CLOCKS].any():
+        return {}
+    return {"lane_busy_share": [float(c) / total for c in clock[first : first + phases.LANE_CLOCKS] if c]}
 
 
 def median(values):

@@ -1,7 +1,7 @@
 """One run on all cores: the multi-threaded kernel (``run.threads``) against one thread.
 
     python benchmarks/threads.py [--grains 16384] [--steps 200] [--repeats 7] [--scenes jkr,sintered]
-                                 [--small-grains 256] [--threads 2]
+                                 [--small-grains 256] [--threads 2] [--lanes 4,8] [--profile] [--lammps]
 
 1. Large: the collision of two ``--grains`` BCCA aggregates at 10 m/s (JKR,
    and sintered at beta = 0.7), started 0.5 R of travel before their first
@@ -9,7 +9,8 @@
    beyond; from that state, chunks of ``--steps`` steps with one thread (the
    serial kernel), with the multi-threaded kernel on one thread (its own
    overhead) and on ``--threads`` threads, alternating, each chunk from the
-   same state. Medians of ``--repeats``, and the median of the same-repeat
+   same state (``--lanes``: also on ``--threads`` threads with that many lanes of the contact
+   pass, each a variant). Medians of ``--repeats``, and the median of the same-repeat
    ratios. The runs must end bit-identical (checked).
 2. Small: the same at 2 x ``--small-grains`` grains, where ``run.threads: 2``
    keeps the serial kernel (below grainsim.simulation.PARALLEL_CONTACTS);
@@ -23,7 +24,9 @@ extra's ``mpich`` and ``lammps`` wheels, OMP_NUM_THREADS=1): ``--repeats`` chunk
 
 ``--profile``: also where a step's time goes, by phase (grainsim.kernel.clock), for one
 thread and for the multi-threaded kernel on ``--threads`` threads: each phase's share of
-the cycles times the median us per step of the same variant.
+the cycles times the median us per step of the same variant; for the multi-threaded kernel
+also each lane's busy time inside the contact pass's parallel region (its balance, and what
+the region costs beyond its slowest lane) and the deferred additions per step.
 
 Prints JSON with the machine (numba's threading layer included: ``NUMBA_THREADING_LAYER``
 picks it) and its load average before and after: another
@@ -105,6 +108,8 @@ def profiled(start, steps: int, variants: dict, us_per_step: dict) -> dict:
         totals["us_per_step_by_phase"] = {
             phase: share * us_per_step[name] for phase, share in totals.pop("phase_share").items()
         }
+        if "lane_busy_share" in totals:
+            totals["us_per_step_lane_busy"] = [share * us_per_step[name] for share in totals.pop("lane_busy_share")]
         out[name] = totals
     return out
 
@@ -156,6 +161,7 @@ def main() -> None:
     p.add_argument("--threads", type=int, default=min(2, numba.config.NUMBA_NUM_THREADS))
     p.add_argument("--scenes", default="jkr,sintered", help="comma-separated subset of jkr,sintered")
     p.add_argument("--profile", action="store_true", help="also the us per step by phase")
+    p.add_argument("--lanes", default="", help="comma-separated lane counts of further --threads variants")
     p.add_argument("--lammps", action="store_true", help="also LAMMPS on 1 and --threads MPI ranks (jkr scene)")
     a = p.parse_args()
     out = {"machine": {**machine(), "cores_used": a.threads, "cpu_count": os.cpu_count()},
@@ -167,6 +173,7 @@ def main() -> None:
             "1_thread": {"threads": 1},
             "parallel_kernel_1_thread": {"threads": 1, "parallel_contacts": 0},
             f"{a.threads}_threads": {"threads": a.threads},
+            **{f"{a.threads}_threads_{n}_lanes": {"threads": a.threads, "lanes": int(n)} for n in a.lanes.split(",") if n},
         }
         large = timed(start, a.steps, a.repeats, variants)
         large["speedup_over_1_thread"] = ratios(large, "1_thread")

@@ -77,6 +77,16 @@ def test_parallel_kernel_bit_identical_for_1_and_2_threads():
         for name in COMPARED:
             assert np.array_equal(getattr(sim.state, name), getattr(serial.state, name)), name
     assert np.array_equal(books[1], books[0]) and np.array_equal(books[2], books[0])
+    # What decides the owners, kept up through the breaks and the new contacts of the chunks'
+    # steps: never above a grain's lowest contact row (one above would let two lanes add onto
+    # the grain at once), and mostly at it.
+    for sim in (one, two):
+        lowest = sim._work[1][sim.lanes:-1]
+        assert sim._work[1][-1] == sim.state.n_contacts
+        for g in np.flatnonzero(sim.state.gn):
+            assert lowest[g] <= sim.state.gcont[g, : sim.state.gn[g]].min(), g
+        exact = [lowest[g] == sim.state.gcont[g, : sim.state.gn[g]].min() for g in np.flatnonzero(sim.state.gn)]
+        assert np.mean(exact) > 0.99
     # Set before numba's threads start, unless the environment chose one.
     assert os.environ["OMP_WAIT_POLICY"] == (WAIT_POLICY_GIVEN or OMP_WAIT_POLICY)
 

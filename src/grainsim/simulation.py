@@ -41,6 +41,25 @@ serial kernel. numba's ``workqueue`` layer gave 2.1x and 0.68x on two threads in
 0.63-0.76x on one (each region hands the work to a sleeping thread)."""
 
 
+SPIN_COUNT = 3000
+"""How long an idle thread of the multi-threaded kernel spins before it sleeps (GNU OpenMP's
+``GOMP_SPINCOUNT``, numba's OpenMP layer on Linux; about 0.2 ms on this machine, whose
+``pause`` takes ~140 cycles), set with :data:`OMP_WAIT_POLICY` unless the environment sets
+either. A step enters two parallel regions with less than that between them, so a thread
+that waits on free cores is caught spinning, while one that waits longer (between chunks,
+on a loaded machine) sleeps as with ``passive``. A sleeping thread costs each region its
+wake-up (measured: the grain pass 1.2x and the touch test 8x their one-thread times on two
+threads with ``passive`` at load 6)."""
+
+
+def omp_environment() -> None:
+    """Set OpenMP's wait policy and spin count for the multi-threaded kernel (before numba starts
+    its threads), unless the environment chose either."""
+    if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+        os.environ["GOMP_SPINCOUNT"] = str(SPIN_COUNT)
+    os.environ.setdefault("OMP_WAIT_POLICY", OMP_WAIT_POLICY)
+
+
 def threads_for(setting, auto: int | None = None) -> int:
     """The threads a run takes for ``run.threads = setting``: the number given, or for
     ``auto``, ``auto`` (a sweep worker: 1), by default :data:`AUTO_THREADS`."""
@@ -291,14 +310,19 @@ class Simulation:
                 *(self._lane_work(s) if parallel else ()),
             )
 
-        self._retrying(chunk)
-        if parallel:
-            self.parallel_steps += int(nsteps)
+        if not parallel:
+            self._retrying(chunk)
+            return
+        # The lanes are handed to the threads as they come free (numba's dynamic schedule):
+        # with more lanes than threads, the threads' shares of the work even out.
+        with numba.parallel_chunksize(1):
+            self._retrying(chunk)
+        self.parallel_steps += int(nsteps)
 
     def _parallel_kernel(self):
         """The multi-threaded kernel and its scratch (one block per lane), made at first use."""
         if self._parallel is None:
-            os.environ.setdefault("OMP_WAIT_POLICY", OMP_WAIT_POLICY)
+            omp_environment()
             self._parallel = (
                 load_kernel(self.models, self.scene.touch, self.profile, parallel=True),
                 np.zeros((self.lanes, GEOMETRY_ROWS, FORCE_BLOCK)),
@@ -308,11 +332,14 @@ class Simulation:
 
     def _lane_work(self, s):
         """The multi-threaded kernel's per-contact results (``cforce``) and per-lane lists
-        (``lwork``), sized to the state's capacities (which grow), kept between chunks."""
+        (``lwork``: the lanes' counts, each grain's lowest contact row, and how many rows that
+        accounts for), sized to the state's capacities (which grow), kept between chunks. The
+        rows are found again at each chunk's first step (-1): the state may have been restored."""
         rows = self._parallel[0].F_ROWS
         work = self._work
-        if work is None or work[0].shape[0] != s.ci.shape[0] or work[1].shape[0] != 2 * self.lanes + s.nli.shape[0]:
-            work = self._work = (np.zeros((s.ci.shape[0], rows)), np.zeros(2 * self.lanes + s.nli.shape[0], np.int64))
+        if work is None or work[0].shape[0] != s.ci.shape[0] or work[1].shape[0] != self.lanes + s.n_grains + 1:
+            work = self._work = (np.zeros((s.ci.shape[0], rows)), np.zeros(self.lanes + s.n_grains + 1, np.int64))
+        work[1][-1] = -1
         return work
 
     @property

@@ -280,12 +280,9 @@ def kernel_source(models, touch: int, profile: bool = False, parallel: bool = Fa
         for mark, decorator in PARALLEL.items():
             source = source.replace(mark + "\n", decorator + "\n")
         source = _replace_block(source, "lane_work", ["cforce, lwork,"])
+        source = _replace_block(source, "lane_zero", ["zero_forces(f, t)"])
         # A constant: numba's get_num_threads() would make the kernel uncacheable (a dynamic global).
         source = _replace_block(source, "grain_lanes", [f"return {numba.config.NUMBA_NUM_THREADS}"])
-        source = _replace_block(source, "formation", [
-            "status = form_contacts_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts,",
-            "                             mdata, lwork)",
-        ])
         source = _replace_block(source, "contact_pass", [
             "return contact_forces_lanes(",
             "    pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj,",
@@ -297,6 +294,7 @@ def kernel_source(models, touch: int, profile: bool = False, parallel: bool = Fa
             "now = cycles()", "clock[phase] += now - clock[LAST]", "clock[LAST] = now",
         ])
         source = _replace_block(source, "count", ["clock[what] += n"])
+        source = _replace_block(source, "stamp", ["return cycles()"])
         imports = ["from grainsim.kernel.clock import LAST, cycles"]
     else:
         imports = []

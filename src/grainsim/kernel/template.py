@@ -33,8 +33,8 @@ from numba import prange
 from grainsim.jit import jit
 
 from grainsim.kernel.clock import (
-    C_CONTACT_STEPS, C_FULL_LAW, C_REBUILDS, C_STEADY_CUTS, C_STEPS, P_FORMATION, P_FULL_LAW, P_GRAINS,
-    P_NEIGHBOURS, P_OUTSIDE, P_STEADY, P_SUMS,
+    C_CONTACT_STEPS, C_DEFERRED, C_FULL_LAW, C_LISTED, C_REBUILDS, C_STEADY_CUTS, C_STEPS, LANE_BUSY, LANE_CLOCKS,
+    P_DEFERRED, P_FORMATION, P_FULL_LAW, P_GRAINS, P_NEIGHBOURS, P_OUTSIDE, P_OWNERS, P_STEADY, P_SUMS,
 )
 from grainsim.kernel.neighbours import build_pairs, in_contact
 from grainsim.pointers import rotate
@@ -72,6 +72,22 @@ def count(clock, what, n):
     # <generated:count>
     pass
     # </generated:count>
+
+
+@jit(inline="always")
+def stamp():
+    """Profiling kernels: the cycle counter now; 0 otherwise."""
+    # <generated:stamp>
+    return 0
+    # </generated:stamp>
+
+
+@jit(inline="always")
+def lane_clock(clock, lane, since):
+    """Profiling kernels: book the cycles since ``since`` (a :func:`stamp`) to lane ``lane``'s
+    busy clock (the first LANE_CLOCKS lanes; each lane writes its own slot only); empty otherwise."""
+    if lane < LANE_CLOCKS:
+        count(clock, LANE_BUSY + lane, stamp() - since)
 
 
 @jit
@@ -321,49 +337,10 @@ def form_contacts(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli
     return OK
 
 
-@jit
-def form_contacts_lanes(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata, lwork):
-    """:func:`form_contacts` of the multi-threaded kernel: the touch test of every listed pair
-    in parallel (:func:`touching_lanes`), then the opening of the pairs that touch, serially
-    in ascending pair order as :func:`form_contacts` opens them (the test reads positions
-    only; the opening appends contact rows)."""
-    lanes = (lwork.shape[0] - nli.shape[0]) // 2
-    npairs = counts[N_PAIRS]
-    touching_lanes(pos, radius, nli, nlj, npairs, lwork, lanes)
-    for lane in range(lanes):
-        lo = 2 * lanes + lane_start(npairs, lanes, lane)
-        for q in range(lo, lo + lwork[lanes + lane]):
-            p = lwork[q]
-            i = nli[p]
-            j = nlj[p]
-            touch, dx, dy, d2 = touching(pos, radius, i, j)
-            status = open_touching(i, j, dx, dy, d2, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, counts, mdata)
-            if status != OK:
-                return status
-    return OK
-
-
 @jit(inline="always")
 def lane_start(n, lanes, lane):
     """First of the items 0..n-1 that lane ``lane`` of ``lanes`` takes (contiguous, balanced)."""
     return (n * lane) // lanes
-
-
-@jit  # <parallel>
-def touching_lanes(pos, radius, nli, nlj, npairs, lwork, lanes):
-    """The listed pairs 0..npairs-1 that touch, in lanes of contiguous pairs: lane l lists
-    its touching pairs in order from ``lwork[2 L + lane_start(npairs, L, l)]`` and their
-    number in ``lwork[L + l]``."""
-    for lane in prange(lanes):
-        lo = lane_start(npairs, lanes, lane)
-        hi = lane_start(npairs, lanes, lane + 1)
-        found = np.int64(0)
-        for p in range(lo, hi):
-            touch, _, _, _ = touching(pos, radius, nli[p], nlj[p])
-            if touch:
-                lwork[2 * lanes + lo + found] = p
-                found += 1
-        lwork[lanes + lane] = found
 
 
 @jit
@@ -395,7 +372,7 @@ def compute_forces(
 
     ``rebuild``: the neighbour list is stale (a grain moved more than skin / 2). The
     multi-threaded kernel takes two arrays more, ``cforce`` (contact capacity, F_ROWS)
-    and ``lwork`` (int64, 2 L + pair capacity): see :func:`contact_forces_lanes`.
+    and ``lwork`` (int64, L + grains + 1): see :func:`contact_forces_lanes`.
     """
     if rebuild:
         npairs = build_pairs(pos, radius, skin, gcont, gn, ci, cj, nli, nlj, posref, cells)
@@ -404,9 +381,7 @@ def compute_forces(
         counts[N_PAIRS] = npairs
         tick(clock, P_NEIGHBOURS)
         count(clock, C_REBUILDS, 1)
-    # <generated:formation>
     status = form_contacts(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata)
-    # </generated:formation>
     tick(clock, P_FORMATION)
     if status != OK:
         return status
@@ -461,12 +436,15 @@ def contact_forces_lanes(
 ):
     """:func:`contact_forces` of the multi-threaded kernel, in one parallel region per step.
 
-    1. :func:`steady_lanes`: the contacts in L lanes of contiguous blocks (L = ``cgeom.shape[0]``,
+    0. The grain pass before it zeroed the forces and torques, in its lanes (:func:`zero_forces`).
+    1. Serially, what decides the grains' owners: each grain's lowest contact row, or a lower
+       one, in ``lwork[L:-1]`` (:func:`lower_rows`).
+    2. :func:`steady_lanes`: the contacts in L lanes of contiguous blocks (L = ``cgeom.shape[0]``,
        one scratch block each): every contact's geometry and steady law, and its sums onto
        the grains that the lane owns (those whose lowest contact row lies in the lane), as
        :func:`contact_forces` makes them; the additions onto the other grains (the few at a
        lane boundary) are deferred, with the contacts the steady pass cut or left.
-    2. Serially, the deferred contacts in lane order and contact order: the steady cuts'
+    3. Serially, the deferred contacts in lane order and contact order: the steady cuts'
        energy into the books, the contacts the steady pass left into ``cpend``, the deferred
        additions onto the grains.
 
@@ -479,15 +457,17 @@ def contact_forces_lanes(
     """
     n = counts[N_CONTACTS]
     lanes = cgeom.shape[0]
-    frc[:, :] = 0.0
-    trq[:] = 0.0
-    steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, gcont, gn, n, mdata, cforce,
-                 cpend, lwork)
+    lowest = lwork[lanes:-1]
+    lower_rows(ci, cj, lowest, lwork[-1], n)
+    tick(clock, P_OWNERS)
+    steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, lowest, n, clock, mdata,
+                 cforce, cpend, lwork)
     tick(clock, P_STEADY)
     pending = np.int64(0)
     blocks = (n + FORCE_BLOCK - 1) // FORCE_BLOCK
     for lane in range(lanes):
         lo = lane_start(blocks, lanes, lane) * FORCE_BLOCK
+        count(clock, C_LISTED, lwork[lane])
         # In place: the pending rows so far are no more than the contacts before lo.
         for q in range(lo, lo + lwork[lane]):
             k = cpend[q]
@@ -502,13 +482,48 @@ def contact_forces_lanes(
             defer = cforce[k, F_DEFER]
             if defer == DEFER_I or defer == DEFER_I + DEFER_J:
                 add_to_grain(frc, trq, np.uint64(ci[k]), cforce[k, F_X], cforce[k, F_Y], cforce[k, F_M1])
+                count(clock, C_DEFERRED, 1)
             if defer >= DEFER_J:
                 add_to_grain(frc, trq, np.uint64(cj[k]), -cforce[k, F_X], -cforce[k, F_Y], cforce[k, F_M2])
-    tick(clock, P_SUMS)
-    return full_laws(
+                count(clock, C_DEFERRED, 1)
+    tick(clock, P_DEFERRED)
+    status = full_laws(
         pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, gcont, gn, nli, nlj, counts, clock, mdata,
         pending,
     )
+    # A break moved the last contact into the broken one's row (a pending one): its grains
+    # may now have a lower row. The rows opened by the next step's formation follow.
+    for p in range(pending):
+        k = cpend[p]
+        if k < counts[N_CONTACTS]:
+            lower_rows(ci, cj, lowest, k, k + 1)
+    lwork[-1] = counts[N_CONTACTS]
+    return status
+
+
+@jit(inline="always")
+def lower_rows(ci, cj, lowest, known, n):
+    """Keep ``lowest[g]`` at or below grain g's lowest contact row, for rows ``known``..n-1
+    (``known`` < 0: every row, from scratch). A grain some later lane has a contact of is
+    owned by an earlier one when ``lowest`` lies before that lane's first row. A number
+    below the true lowest row only defers a lane's additions onto a grain that no earlier
+    lane adds to: the serial pass adds them in the same order, the same numbers. One above
+    would lose the order, and cannot arise: rows change only when contacts open (at the end
+    of the table: these rows ``known``.., the contacts formed since the last step) and when
+    one breaks (the last contact moves into its row). So the table is walked once per chunk
+    (``Simulation`` sets ``known`` = -1 before each: the state may have been restored), not
+    once per step (measured with the forces' zeroing: 250 us a step, serial, at 2 x 16384
+    grains, load 8)."""
+    if known < 0:
+        # Down the rows: the last row written for a grain is its lowest. A grain without
+        # contacts keeps a stale number that no contact reads until it gets one (a lower one).
+        for k in range(n - 1, -1, -1):
+            lowest[ci[k]] = k
+            lowest[cj[k]] = k
+        return
+    for k in range(known, n):
+        lowest[ci[k]] = min(lowest[ci[k]], k)
+        lowest[cj[k]] = min(lowest[cj[k]], k)
 
 
 # Columns of the multi-threaded contact pass's rows for the contacts it defers (cforce): the
@@ -521,15 +536,6 @@ DEFER_I, DEFER_J = 1.0, 2.0
 
 
 @jit(inline="always")
-def owned_before(gcont, gn, g, first):
-    """Whether grain g has a contact in a row below ``first`` (an earlier lane owns it)."""
-    for m in range(gn[g]):
-        if gcont[g, m] < first:
-            return True
-    return False
-
-
-@jit(inline="always")
 def add_to_grain(frc, trq, g, fx, fy, m):
     """Add a force (world frame) and a torque to grain g (one side of :func:`add_to_grains`)."""
     frc[g, 0] += fx
@@ -538,8 +544,8 @@ def add_to_grain(frc, trq, g, fx, fy, m):
 
 
 @jit  # <parallel>
-def steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, gcont, gn, n, mdata, cforce,
-                 cpend, lwork):
+def steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, lowest, n, clock, mdata,
+                 cforce, cpend, lwork):
     """:func:`steady_block` of every block of contacts, in L lanes of contiguous blocks: lane l
     takes blocks ``lane_start(blocks, L, l)`` on in scratch block l, adds each contact's
     results onto the grains it owns (see :func:`contact_forces_lanes`) and lists, in order,
@@ -561,6 +567,7 @@ def steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom
         # <generated:lane_mdata>
         params = mdata
         # </generated:lane_mdata>
+        since = stamp()
         geom = cgeom[lane]
         steady = csteady[lane]
         first = lane_start(blocks, lanes, lane) * FORCE_BLOCK
@@ -579,9 +586,10 @@ def steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom
                     continue
                 gi = np.uint64(ci[k])
                 gj = np.uint64(cj[k])
-                defer = 0.0
-                if first > 0:
-                    defer = DEFER_I * owned_before(gcont, gn, gi, first) + DEFER_J * owned_before(gcont, gn, gj, first)
+                # An earlier lane owns the grain when its lowest row lies before this lane's first
+                # (one load per grain; a search of the grain's contact list cost lanes after the
+                # first ~30 % more than the first, measured on one thread, 2 x 16384 grains).
+                defer = DEFER_I * (lowest[gi] < first) + DEFER_J * (lowest[gj] < first)
                 fx, fy = world_force(steady[S_FN, b], steady[S_FT, b], geom[G_NCX, b], geom[G_NCY, b])
                 if defer == 0.0 or defer == DEFER_J:
                     add_to_grain(frc, trq, gi, fx, fy, steady[S_M1, b])
@@ -598,6 +606,7 @@ def steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom
                     cpend[first + listed] = k
                     listed += 1
         lwork[lane] = listed
+        lane_clock(clock, lane, since)
 
 
 @jit(inline="always")
@@ -886,6 +895,17 @@ def lane_grains(n, lanes, lane, posf, velf, frcf, phi, rotf, omega, trq, inv_mas
 
 
 @jit(inline="always")
+def zero_forces(frcf, trq):
+    """Zero these grains' forces and torques: the multi-threaded kernel's grain passes do it in
+    their lanes once the kick has read them, for the contact pass that follows (serially, it
+    cost 40-100 us a step at 2 x 16384 grains)."""
+    for i in range(trq.shape[0]):
+        frcf[2 * i] = 0.0
+        frcf[2 * i + 1] = 0.0
+        trq[i] = 0.0
+
+
+@jit(inline="always")
 def kick_drift_grains(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv_inertia, reff):
     """:func:`kick_drift` of the grains of these arrays, without the fast turns: (far, fast)."""
     far = 0
@@ -911,9 +931,12 @@ def kick_drift(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv
     for lane in prange(lanes):
         p, v, f, ph, r, o, t, im, ii, rf = lane_grains(omega.shape[0], lanes, lane, posf, velf, frcf, phi, rotf, omega,
                                                        trq, inv_mass, inv_inertia, reff)
-        f, t = kick_drift_grains(dt, stale, p, v, f, ph, r, o, t, im, ii, rf)
-        far += f
-        fast += t
+        moved, turned = kick_drift_grains(dt, stale, p, v, f, ph, r, o, t, im, ii, rf)
+        far += moved
+        fast += turned
+        # <generated:lane_zero>
+        pass
+        # </generated:lane_zero>
     if fast:
         turn_fast(dt, rotf, omega)
     return far
@@ -972,10 +995,13 @@ def kick_kick_drift(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass
     for lane in prange(lanes):
         p, v, f, ph, r, o, t, im, ii, rf = lane_grains(omega.shape[0], lanes, lane, posf, velf, frcf, phi, rotf, omega,
                                                        trq, inv_mass, inv_inertia, reff)
-        b, f, t = kick_kick_drift_grains(dt, stale, p, v, f, ph, r, o, t, im, ii, rf)
-        bad += b
-        far += f
-        fast += t
+        wrong, moved, turned = kick_kick_drift_grains(dt, stale, p, v, f, ph, r, o, t, im, ii, rf)
+        bad += wrong
+        far += moved
+        fast += turned
+        # <generated:lane_zero>
+        pass
+        # </generated:lane_zero>
     if fast:
         turn_fast(dt, rotf, omega)
     return bad, far
