@@ -12,11 +12,14 @@ import pytest
 import grainsim
 from grainsim.api import prepare
 from grainsim.configtools import ConfigError
-from grainsim.simulation import AUTO_THREADS, PARALLEL_CONTACTS, OMP_WAIT_POLICY, Simulation, threads_for
+from grainsim.simulation import (
+    AUTO_THREADS, OMP_WAIT_POLICY, PARALLEL_CONTACTS, SPIN_COUNT, Simulation, threads_for,
+)
 from grainsim.state import FORCE_BLOCK
 
 TWO = numba.config.NUMBA_NUM_THREADS >= 2
 WAIT_POLICY_GIVEN = os.environ.get("OMP_WAIT_POLICY")
+SPIN_COUNT_GIVEN = os.environ.get("GOMP_SPINCOUNT")
 COMPARED = ("pos", "vel", "phi", "rot", "omega", "frc", "trq", "ci", "cj", "cmodel", "cptr", "cstate", "gcont", "gn",
             "nli", "nlj", "counts")
 
@@ -61,26 +64,27 @@ def test_parallel_kernel_bit_identical_for_1_and_2_threads():
     start = hard_collision()
     assert start.state.n_contacts > 2 * FORCE_BLOCK
     # Grains with contacts in two lanes: their additions from the later lane are deferred.
-    for lanes in (2, 3):
+    for lanes in (2, 3, 5):
         assert boundary_grains(start.state, lanes) > 0
     steps = 400
     serial = advanced(start, steps)
-    # Lanes 2: several rounds of parallel lanes per step; 1 thread with 3 lanes, 2 threads with 2.
+    # 1 thread with 3 lanes, 2 threads with 2, and with 5 (handed to the threads as they come free).
     one = advanced(start, steps, threads=1, parallel_contacts=0, lanes=3)
     two = advanced(start, steps, threads=2, parallel_contacts=0, lanes=2)
-    assert serial.parallel_steps == 0 and one.parallel_steps == steps and two.parallel_steps == steps
-    books = [sim.ledger.values for sim in (serial, one, two)]
+    five = advanced(start, steps, threads=2, parallel_contacts=0, lanes=5)
+    assert serial.parallel_steps == 0 and one.parallel_steps == two.parallel_steps == five.parallel_steps == steps
+    books = [sim.ledger.values for sim in (serial, one, two, five)]
     # The window is a hard one: contacts broke and formed, springs were cut, energy was dissipated.
     assert not np.array_equal(start.state.pairs(), serial.state.pairs())
     assert not np.array_equal(start.ledger.values, books[0])
-    for sim in (one, two):
+    for sim in (one, two, five):
         for name in COMPARED:
             assert np.array_equal(getattr(sim.state, name), getattr(serial.state, name)), name
-    assert np.array_equal(books[1], books[0]) and np.array_equal(books[2], books[0])
+    assert all(np.array_equal(b, books[0]) for b in books[1:])
     # What decides the owners, kept up through the breaks and the new contacts of the chunks'
     # steps: never above a grain's lowest contact row (one above would let two lanes add onto
     # the grain at once), and mostly at it.
-    for sim in (one, two):
+    for sim in (one, two, five):
         lowest = sim._work[1][sim.lanes:-1]
         assert sim._work[1][-1] == sim.state.n_contacts
         for g in np.flatnonzero(sim.state.gn):
@@ -89,6 +93,8 @@ def test_parallel_kernel_bit_identical_for_1_and_2_threads():
         assert np.mean(exact) > 0.99
     # Set before numba's threads start, unless the environment chose one.
     assert os.environ["OMP_WAIT_POLICY"] == (WAIT_POLICY_GIVEN or OMP_WAIT_POLICY)
+    if not (WAIT_POLICY_GIVEN or SPIN_COUNT_GIVEN):
+        assert os.environ["GOMP_SPINCOUNT"] == str(SPIN_COUNT)
 
 
 def test_small_scene_with_two_threads_stays_serial(tmp_path):

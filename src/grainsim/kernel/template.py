@@ -568,45 +568,56 @@ def steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom
         params = mdata
         # </generated:lane_mdata>
         since = stamp()
-        geom = cgeom[lane]
-        steady = csteady[lane]
         first = lane_start(blocks, lanes, lane) * FORCE_BLOCK
-        listed = np.int64(0)
-        for start in range(first, min(n, lane_start(blocks, lanes, lane + 1) * FORCE_BLOCK), FORCE_BLOCK):
-            stop = min(n, start + FORCE_BLOCK)
-            steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, geom, steady, start, stop, params)
-            for k in range(start, stop):
-                b = k - start
-                settle(rot, ci, cj, cmodel, cptr, cstate, steady, k, b)
-                handled = steady[HANDLED, b]
-                if handled == 0.0:
-                    cforce[k, F_HANDLED] = 0.0
-                    cpend[first + listed] = k
-                    listed += 1
-                    continue
-                gi = np.uint64(ci[k])
-                gj = np.uint64(cj[k])
-                # An earlier lane owns the grain when its lowest row lies before this lane's first
-                # (one load per grain; a search of the grain's contact list cost lanes after the
-                # first ~30 % more than the first, measured on one thread, 2 x 16384 grains).
-                defer = DEFER_I * (lowest[gi] < first) + DEFER_J * (lowest[gj] < first)
-                fx, fy = world_force(steady[S_FN, b], steady[S_FT, b], geom[G_NCX, b], geom[G_NCY, b])
-                if defer == 0.0 or defer == DEFER_J:
-                    add_to_grain(frc, trq, gi, fx, fy, steady[S_M1, b])
-                if defer < DEFER_J:
-                    add_to_grain(frc, trq, gj, -fx, -fy, steady[S_M2, b])
-                if defer != 0.0 or handled != 1.0:
-                    cforce[k, F_X] = fx
-                    cforce[k, F_Y] = fy
-                    cforce[k, F_M1] = steady[S_M1, b]
-                    cforce[k, F_M2] = steady[S_M2, b]
-                    cforce[k, F_HANDLED] = handled
-                    cforce[k, F_LOSS] = steady[S_LOSS, b]
-                    cforce[k, F_DEFER] = defer
-                    cpend[first + listed] = k
-                    listed += 1
-        lwork[lane] = listed
+        lwork[lane] = steady_lane(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom[lane], csteady[lane],
+                                  lowest, first, min(n, lane_start(blocks, lanes, lane + 1) * FORCE_BLOCK), params,
+                                  cforce, cpend)
         lane_clock(clock, lane, since)
+
+
+@jit
+def steady_lane(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, geom, steady, lowest, first, end, mdata,
+                cforce, cpend):
+    """One lane of :func:`steady_lanes`: contacts first..end-1, in blocks of scratch ``geom`` and
+    ``steady``; returns how many it listed. A function of its own, not the parallel loop's
+    body: there LLVM gets the arrays through the loop's argument block, here as a serial
+    function gets them (measured on one thread, 2 x 16384 grains: the body inlined cost
+    1.04-1.10x the serial kernel's laws and sums)."""
+    listed = np.int64(0)
+    for start in range(first, end, FORCE_BLOCK):
+        stop = min(end, start + FORCE_BLOCK)
+        steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, geom, steady, start, stop, mdata)
+        for k in range(start, stop):
+            b = k - start
+            settle(rot, ci, cj, cmodel, cptr, cstate, steady, k, b)
+            handled = steady[HANDLED, b]
+            if handled == 0.0:
+                cforce[k, F_HANDLED] = 0.0
+                cpend[first + listed] = k
+                listed += 1
+                continue
+            gi = np.uint64(ci[k])
+            gj = np.uint64(cj[k])
+            # An earlier lane owns the grain when its lowest row lies before this lane's first
+            # (one load per grain; a search of the grain's contact list cost lanes after the
+            # first ~30 % more than the first, measured on one thread, 2 x 16384 grains).
+            defer = DEFER_I * (lowest[gi] < first) + DEFER_J * (lowest[gj] < first)
+            fx, fy = world_force(steady[S_FN, b], steady[S_FT, b], geom[G_NCX, b], geom[G_NCY, b])
+            if defer == 0.0 or defer == DEFER_J:
+                add_to_grain(frc, trq, gi, fx, fy, steady[S_M1, b])
+            if defer < DEFER_J:
+                add_to_grain(frc, trq, gj, -fx, -fy, steady[S_M2, b])
+            if defer != 0.0 or handled != 1.0:
+                cforce[k, F_X] = fx
+                cforce[k, F_Y] = fy
+                cforce[k, F_M1] = steady[S_M1, b]
+                cforce[k, F_M2] = steady[S_M2, b]
+                cforce[k, F_HANDLED] = handled
+                cforce[k, F_LOSS] = steady[S_LOSS, b]
+                cforce[k, F_DEFER] = defer
+                cpend[first + listed] = k
+                listed += 1
+    return listed
 
 
 @jit(inline="always")
@@ -894,7 +905,7 @@ def lane_grains(n, lanes, lane, posf, velf, frcf, phi, rotf, omega, trq, inv_mas
             omega[lo:hi], trq[lo:hi], inv_mass[lo:hi], inv_inertia[lo:hi], reff[2 * lo: 2 * hi])
 
 
-@jit(inline="always")
+@jit
 def zero_forces(frcf, trq):
     """Zero these grains' forces and torques: the multi-threaded kernel's grain passes do it in
     their lanes once the kick has read them, for the contact pass that follows (serially, it
@@ -905,7 +916,7 @@ def zero_forces(frcf, trq):
         trq[i] = 0.0
 
 
-@jit(inline="always")
+@jit
 def kick_drift_grains(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv_inertia, reff):
     """:func:`kick_drift` of the grains of these arrays, without the fast turns: (far, fast)."""
     far = 0
@@ -942,7 +953,7 @@ def kick_drift(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv
     return far
 
 
-@jit(inline="always")
+@jit
 def kick_grains(dt, velf, frcf, omega, trq, inv_mass, inv_inertia):
     """:func:`kick` of the grains of these arrays."""
     bad = 0
@@ -969,7 +980,7 @@ def kick(dt, velf, frcf, omega, trq, inv_mass, inv_inertia):
     return bad
 
 
-@jit(inline="always")
+@jit
 def kick_kick_drift_grains(dt, stale, posf, velf, frcf, phi, rotf, omega, trq, inv_mass, inv_inertia, reff):
     """:func:`kick_kick_drift` of the grains of these arrays, without the fast turns: (bad, far, fast)."""
     bad = 0
