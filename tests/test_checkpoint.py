@@ -113,3 +113,32 @@ def test_checkpoint_with_other_contact_slots_is_refused_clearly(tmp_path):
                        r"models keep 15: written by a build of grainsim .* with other contact laws; resume it with "
                        r"that build or rerun the config"):
         resume(tmp_path / "run")
+
+
+def test_a_run_names_the_code_of_each_of_its_lives(tmp_path, monkeypatch):
+    # A campaign's run may be resumed by another build: its summary says which code computed it.
+    import grainsim.api
+    from grainsim.jit import source_fingerprint
+
+    path = checkpointed_run(tmp_path / "run")
+
+    def lives():
+        return json.loads((tmp_path / "run" / "summary.json").read_text())["source_fingerprints"]
+
+    assert lives() == [source_fingerprint()]
+    resume(tmp_path / "run")
+    assert lives() == [source_fingerprint()], "the same code twice is one entry"
+    monkeypatch.setattr(grainsim.api, "source_fingerprint", lambda: "another build")
+    resume(tmp_path / "run")
+    assert lives() == [source_fingerprint(), "another build"]
+
+    def written_before_fingerprints(header):
+        del header["run"]["source_fingerprints"]
+        return header
+
+    rewrite_checkpoint(path, header=written_before_fingerprints)
+    resume(tmp_path / "run")
+    assert lives() == ["unknown", "another build"]
+    rewrite_checkpoint(path, header=lambda h: {**h, "run": {**h["run"], "source_fingerprints": "abc"}})
+    with pytest.raises(ResumeError, match="source_fingerprints"):
+        resume(tmp_path / "run")

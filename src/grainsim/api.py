@@ -17,6 +17,7 @@ from grainsim import __version__, checkpoint
 from grainsim.checkpoint import CHECKPOINT, CRASH, OLD_CHECKPOINTS
 from grainsim.errors import ResumeError, UsageError
 from grainsim.io import atomic_output, atomic_write_text, write_json
+from grainsim.jit import source_fingerprint
 from grainsim.observers import RunContext
 from grainsim.outdir import RESOLVED, claim, ensure_directory, locked
 from grainsim.progress import RunProgress
@@ -102,6 +103,7 @@ class Run:
         self.stopped_by = "max_time"
         self.wall_before = 0.0  # wall time of the run's earlier lives (resumed runs)
         self.resumed_from_tn = None
+        self.fingerprints = with_this_code([])  # the code of each of the run's lives
         self.startup = time.perf_counter() - self.wall0
         self.energy_scale = self._energy_scale()
 
@@ -186,6 +188,7 @@ class Run:
             wall_seconds=self.wall_before + time.perf_counter() - self.wall0,
             phase_seconds=self.clock.seconds,
             observers={name: obs.state() for name, obs in zip(self.config.observers, self.observers)},
+            source_fingerprints=self.fingerprints,
         )
         checkpoint.write(self.out / name, record, self.config.digest())
 
@@ -210,6 +213,7 @@ class Run:
         self.wall_before = record.wall_seconds
         self.clock.seconds = dict(record.phase_seconds)
         self.resumed_from_tn = self.sim.time / self.unit
+        self.fingerprints = with_this_code(record.source_fingerprints)
 
     def finish(self) -> Result:
         sim = self.sim
@@ -222,6 +226,7 @@ class Run:
         summary["stopped_by"] = self.stopped_by
         summary["startup_seconds"] = self.startup
         summary["resumed_from_tn"] = self.resumed_from_tn
+        summary["source_fingerprints"] = self.fingerprints
         if self.out is not None:
             write_final_state(self.out / "final_state.npz", sim)
             t = self.clock.add("final state file", t)
@@ -230,6 +235,13 @@ class Run:
         if self.out is not None:
             write_json(self.out / "summary.json", summary)
         return Result(summary=summary, simulation=sim, config=self.config, out=self.out)
+
+
+def with_this_code(fingerprints: list) -> list:
+    """The code fingerprints of a run's earlier lives, then this process's code
+    (:func:`grainsim.jit.source_fingerprint`) unless the last life ran it too."""
+    now = source_fingerprint()
+    return list(fingerprints) if fingerprints and fingerprints[-1] == now else [*fingerprints, now]
 
 
 def run(config, out=None, progress: bool = False, checkpoint_every: float | None = None,

@@ -18,7 +18,10 @@ plain arrays, written with ``numpy.savez`` and read back with
 ``steps``            steps done
 ``arrays``           member name -> ``{dtype, shape, sha256}`` of every array
 ``run``              ``reference_energy``, ``initial_kinetic``, ``energy_scale``,
-                     ``wall_seconds``, ``phase_seconds``: the run's own numbers
+                     ``wall_seconds``, ``phase_seconds``: the run's own numbers;
+                     ``source_fingerprints``: the code of each of the run's lives so far
+                     (:func:`grainsim.jit.source_fingerprint`; absent from checkpoints
+                     written before it was kept, read as ``["unknown"]``)
 ``observers``        observer name -> its saved state (JSON; an array is
                      ``{"array": MEMBER}``)
 ==================== ==========================================================
@@ -77,6 +80,9 @@ class RunRecord:
     wall_seconds: float
     phase_seconds: dict
     observers: dict
+    source_fingerprints: list = attrs.field(factory=list)
+    """The code that computed the run so far, one :func:`grainsim.jit.source_fingerprint` per
+    life of the run (a resumed run's lives may have run different code)."""
     """Observer name -> what its ``state()`` returned."""
 
 
@@ -135,7 +141,8 @@ def write(path: Path, record: RunRecord, config_digest: str) -> None:
         "arrays": {
             name: {"dtype": a.dtype.str, "shape": list(a.shape), "sha256": _digest(a)} for name, a in arrays.items()
         },
-        "run": {**{k: float(getattr(record, k)) for k in RUN_NUMBERS}, "phase_seconds": dict(record.phase_seconds)},
+        "run": {**{k: float(getattr(record, k)) for k in RUN_NUMBERS}, "phase_seconds": dict(record.phase_seconds),
+                "source_fingerprints": list(record.source_fingerprints)},
         "observers": observers,
     }
     with atomic_output(path) as stream:
@@ -256,11 +263,15 @@ def _record(path, header: dict, members: dict, sim) -> RunRecord:
         isinstance(phases, dict) and all(isinstance(v, float) for v in phases.values())
     ):
         raise _refuse(path, f"the run's numbers in the header are missing or not finite; expected {WHAT}")
+    fingerprints = run.get("source_fingerprints", ["unknown"])
+    if not (isinstance(fingerprints, list) and all(isinstance(f, str) for f in fingerprints)):
+        raise _refuse(path, f"the run's source_fingerprints in the header are not a list of strings; expected {WHAT}")
     try:
         observers = {name: _decode(value, members) for name, value in header["observers"].items()}
     except (ValueError, RecursionError) as exc:
         raise _refuse(path, str(exc)) from None
-    return RunRecord(state=state, ledger=ledger, extras=extras, phase_seconds=phases, observers=observers, **numbers)
+    return RunRecord(state=state, ledger=ledger, extras=extras, phase_seconds=phases, observers=observers,
+                     source_fingerprints=fingerprints, **numbers)
 
 
 def _model_extras(path, members: dict, sim) -> list:
