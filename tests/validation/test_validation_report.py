@@ -132,6 +132,9 @@ def test_compute_table(done):
     assert bcca["0.7"] == ["bcca", "0.7", "14 of 15", "1.7", "72.0", "1", "0.01"]
     assert f"{RUN_SECONDS * 29 / 3600:.2f}" in "".join(r[2] for r in rows["bcca"] if len(r) == 5)
     assert "Projected time to finish every campaign on 2 workers: 0.01 h." in section(done["text"], "compute")
+    # No compacted store: its figures' runs are in no campaign; Fig. 6 reads aggregate files, no runs.
+    assert rows["Fig. 17: fig17_criterion_compacted.png"] == [["no campaign has its runs", "-", "-"]]
+    assert not any(label.startswith("Fig. 6") for label in rows)
 
 
 def test_power_law_fits(done):

@@ -102,6 +102,9 @@ def compute_markdown(campaigns: list[Campaign], figures: list[tuple[str, list[En
                               _hours(to_go / WORKERS) + (f" (+{unpriced} runs unpriced)" if unpriced else "")])
     figure_rows = []
     for label, used in figures:
+        if not used:
+            figure_rows.append([label, "no campaign has its runs", "-", "-"])
+            continue
         spent, to_go, unpriced = cost(used, prices)
         figure_rows.append([label, runs_done(used), _hours(spent), _hours(spent + to_go)
                             + (f" (+{unpriced} unpriced)" if unpriced else "")])

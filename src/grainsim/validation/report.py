@@ -106,7 +106,9 @@ def report(results: str | Path = "validation", doc: str | Path = "docs/validatio
         "power_law": power_law_markdown(necks),
         "stop_rule": f"{stop_summary}\n\n{stop_table}",
         "sensitivity": sensitivity_table(entries),
-        "compute": compute_markdown(campaigns, [(f"{f.job.source}: {f.job.filename}", list(f.entries)) for f in drawn]),
+        # Fig. 6 reads the aggregate set: it costs no collision run.
+        "compute": compute_markdown(campaigns, [(f"{f.job.source}: {f.job.filename}", list(f.entries))
+                                                for f in drawn if not f.job.aggregate_set]),
     }
     text = doc.read_text() if doc.exists() else skeleton("Validation against the source study", SECTIONS)
     atomic_write_text(doc, replace_sections(text, sections, doc))
