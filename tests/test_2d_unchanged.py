@@ -13,8 +13,11 @@ template's text), again when the re-listing of a broken contact's pair became a 
 shared with the 3D template, and again when the grain passes became loops over lanes of
 views (the serial kernel one lane: the same operations in the same order) and the
 multi-threaded contact pass scattered per lane, and again when a block of the steady pass
-with many contacts due a rolling cut came to run ``steady_force`` alone (``ROLLING``); the
-run digests were kept: the serial kernel's numbers did not move.
+with many contacts due a rolling cut came to run ``steady_force`` alone (``ROLLING``), and
+again when the grain lanes' loops became ordinary jitted functions (no longer inlined) and
+the multi-threaded kernel's owners, clocks and zeroing were added (the serial kernel: the
+same operations in the same order); the run digests were kept: the serial kernel's numbers
+did not move.
 """
 
 import hashlib
@@ -37,7 +40,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "3953556264057eca072107d83b06650f", "collision": "f4ebc41871e71f758cae8db30c46d7e4"}
+KERNELS = {"pair": "b1e651e299f63684184afd51ae9646e7", "collision": "e6a746a2b8cf5503cf2da3f7e48ffb5a"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",
