@@ -17,7 +17,9 @@ processes get about twice one thread's GB/s at a size, a loop over that much mem
 limited by what the cores share (the L3 cache, the memory bus); when they get about the same,
 it is.
 
-Prints JSON with the machine and its load average before and after.
+Two threads wait for each other as the multi-threaded kernel's do
+(``grainsim.simulation.omp_environment``). Prints JSON with the machine and its load average
+before and after.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ import numpy as np
 from numba import njit, prange
 
 from common import machine
+from grainsim.simulation import omp_environment
 
 
 @njit(cache=True, fastmath=True)  # a vectorised sum: the loop is then bound by memory, not by the adds
@@ -117,6 +120,7 @@ def main() -> None:
     if a.single:
         print(json.dumps(measure(sizes, a.seconds, False)))
         return
+    omp_environment()  # the multi-threaded kernel's wait policy and spin count
     numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
     out = {"machine": {**machine(), "cores_used": 2}, "threads": measure(sizes, a.seconds, True)}
     command = [sys.executable, __file__, "--single", "--sizes", a.sizes, "--seconds", str(a.seconds)]
