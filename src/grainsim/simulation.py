@@ -20,15 +20,17 @@ from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, SPHERE, STEADY_ROWS, Stat
 PARALLEL_CONTACTS = 8192
 """Contacts from which a simulation on several threads runs a chunk with the multi-threaded
 kernel (below, the serial one: the same numbers, see grainsim.kernel.template). Entering a
-parallel region costs ~2 us and a step enters three of them (grain pass, touch test, laws
-and sums; docs/performance.md, "One run on all cores"); at 8192 contacts the work the threads
-share is ~100 us a step."""
+parallel region costs ~2 us and a step enters two of them (grain pass, laws and sums;
+docs/performance.md, "One run on all cores"); at 8192 contacts the work the threads share is
+~100 us a step."""
 
 AUTO_THREADS = 1
-"""What ``run.threads: auto`` gives a single run: one thread, because the multi-threaded kernel
-does not pay enough (docs/performance.md "One run on all cores": 2 x 16384 BCCA, 32 769
-contacts, measured quiet: 1.02x on two threads with the passive wait policy, 1.21x with active
-waiting, 0.81x / 0.96x on one, against the serial kernel). Raise it when it does."""
+"""What ``run.threads: auto`` gives a single run: one thread. On free cores two threads now pay
+(docs/performance.md "One run on all cores": 2 x 16384 BCCA, 32 769 contacts, campaigns
+paused: 1.62-1.65x the serial kernel in three runs), but not the issue's 1.7x, and with
+another job on the two cores they lose (0.82-0.86x at load 7-10: each parallel region waits
+for the thread the other job holds), which is this machine's usual state. Raise it to the
+cores' number when the 1.7x is met; ``run.threads: 2`` runs them meanwhile (the same numbers)."""
 
 
 OMP_WAIT_POLICY = "passive"
@@ -38,18 +40,19 @@ average 12 (docs/performance.md, "One run on all cores"), two threads against on
 ``passive`` (idle threads sleep), 0.17-0.23x with OpenMP's default (they spin, and take the CPU
 from the working ones when other jobs share the cores); one thread 0.96x and 0.95x of the
 serial kernel. numba's ``workqueue`` layer gave 2.1x and 0.68x on two threads in two runs and
-0.63-0.76x on one (each region hands the work to a sleeping thread)."""
+0.63-0.76x on one (each region hands the work to a sleeping thread). With GNU OpenMP,
+:data:`SPIN_COUNT` decides how long an idle thread spins first."""
 
 
 SPIN_COUNT = 3000
 """How long an idle thread of the multi-threaded kernel spins before it sleeps (GNU OpenMP's
-``GOMP_SPINCOUNT``, numba's OpenMP layer on Linux; about 0.2 ms on this machine, whose
-``pause`` takes ~140 cycles), set with :data:`OMP_WAIT_POLICY` unless the environment sets
+``GOMP_SPINCOUNT``, numba's OpenMP layer on Linux; about 0.2 ms here by Intel's ~140 cycles
+for Skylake's ``pause``, not measured), set with :data:`OMP_WAIT_POLICY` unless the environment sets
 either. A step enters two parallel regions with less than that between them, so a thread
 that waits on free cores is caught spinning, while one that waits longer (between chunks,
 on a loaded machine) sleeps as with ``passive``. A sleeping thread costs each region its
-wake-up (measured: the grain pass 1.2x and the touch test 8x their one-thread times on two
-threads with ``passive`` at load 6)."""
+wake-up: measured on free cores, two threads 1.65x the serial kernel with 3000, 1.01x with 0
+(``passive``), 0.60x with 30000 (one run, disturbed; docs/performance.md)."""
 
 
 def omp_environment() -> None:
