@@ -25,7 +25,9 @@ ordinary kernels count nothing, so every tree is measured alike). Per case
 and tree: microseconds per step and nanoseconds per contact-step over the
 whole window, the mean contacts, the cost per contact-step relative to the
 tree's first case, and for every tree after the first its ratio to the first
-tree. Prints JSON.
+tree; and, for trees that give the same numbers bit for bit (same chunks, same work), the
+quartiles of the per-chunk time ratios to the first tree (``paired_chunks``), the sound
+comparison on a loaded machine. Prints JSON.
 """
 
 from __future__ import annotations
@@ -143,8 +145,10 @@ def compare(trees: list[Tree], cases: list[tuple[str, float, str]], window: floa
             }
         first = trees[0].name
         for t in trees[1:]:
+            paired = sorted(x["seconds"] / y["seconds"] for x, y in zip(chunks[t.name, i], chunks[first, i]))
             row[f"{t.name}/{first}"] = {
-                key: row[t.name][key] / row[first][key] for key in ("us_per_step", "ns_per_contact_step")
+                **{key: row[t.name][key] / row[first][key] for key in ("us_per_step", "ns_per_contact_step")},
+                "paired_chunks": paired_quartiles(paired),
             }
         out[f"{scene}:{velocity:g}" + (f":{start}" if start else "")] = row
     for t in trees:
@@ -152,6 +156,15 @@ def compare(trees: list[Tree], cases: list[tuple[str, float, str]], window: floa
         for row in out.values():
             row[t.name]["relative_to_first_case"] = row[t.name]["ns_per_contact_step"] / base
     return out
+
+
+def paired_quartiles(ratios: list[float]) -> dict:
+    """Quartiles of the ratios of two trees' times on the same chunks (sorted): trees that give the
+    same numbers bit for bit do the same work chunk for chunk, so each ratio compares like with
+    like, and the median ratio is not moved by the cost changing along the window, nor by the
+    few chunks the machine's load slowed (the window totals are)."""
+    n = len(ratios)
+    return {"q1": ratios[n // 4], "median": statistics.median(ratios), "q3": ratios[(3 * n) // 4], "chunks": n}
 
 
 def case(text: str) -> tuple[str, float, str]:

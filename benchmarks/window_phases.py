@@ -10,7 +10,9 @@ Each case ``scene:velocity:window`` starts from the grainsim state that
 the saved state was made at the default 0.2 R, so the other skins start from the
 same state), ``--repeats`` times, the skins taking turns. Prints JSON per case
 and skin: CPU ns per contact-step (median of the repeats; of the profiling
-kernel, which is slower than the timed one), and from the last repeat each phase's cycles per
+kernel, which is slower than the timed one), each phase's cycles per contact-step, the median
+of the repeats (a phase's cycles count the time the process waited too, so on a loaded machine
+a single run's are noisy), and from the last repeat each phase's cycles per
 contact-step and share (``common.profile_totals``), neighbour builds per 1000
 steps and cycles per build, listed pairs at the end, spring cuts of the steady
 pass and contacts given to the full law per step, and the contact table's
@@ -63,6 +65,7 @@ def profile_case(states: Path, scene: str, velocity: float, window: str, steps: 
         sim.advance(1)  # compiles or loads the profiling kernel
         sims[skin] = sim
     ns = {skin: [] for skin in skins}
+    phases = {skin: [] for skin in skins}
     for _ in range(repeats):
         for skin, sim in sims.items():
             sim.restore_snapshot(saved[0])
@@ -70,8 +73,12 @@ def profile_case(states: Path, scene: str, velocity: float, window: str, steps: 
             c0 = time.process_time()
             sim.advance(steps)
             ns[skin].append((time.process_time() - c0) * 1e9 / max(1, profile_totals(sim.state.clock)["contact_steps"]))
+            phases[skin].append(window_profile(sim)["cycles_per_contact_step"])
     return {f"skin {skin}": {**window_profile(sim), "cpu_ns_per_contact_step": statistics.median(ns[skin]),
-                             "cpu_ns_per_contact_step_runs": ns[skin]} for skin, sim in sims.items()}
+                             "cpu_ns_per_contact_step_runs": ns[skin],
+                             "median_cycles_per_contact_step": {p: statistics.median(run[p] for run in phases[skin])
+                                                                for p in phases[skin][0]}}
+            for skin, sim in sims.items()}
 
 
 def window_profile(sim) -> dict:

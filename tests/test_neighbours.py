@@ -86,5 +86,7 @@ def test_build_lists_the_rule_s_pairs_in_its_order(seed, dim, buckets):
     assert np.array_equal(posref, pos)
     # A list one pair too short: the build says so rather than writing past it.
     short = len(expected) - 1
+    nli[:], nlj[:] = -7, -7
     assert build(pos, radius, skin, gcont, gn, ci, cj, nli[:short], nlj[:short], posref,
                  np.zeros((rows, buckets), dtype=np.int64)) == -1
+    assert np.all(nli[short:] == -7) and np.all(nlj[short:] == -7)

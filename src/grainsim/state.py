@@ -243,7 +243,7 @@ class State:
         if out:
             return out
         cells = self.cells.shape[1]
-        if cells < 2 * n - 1 or cells & (cells - 1) or width < 1 or lists < 1 or n < 1:
+        if cells < 2 * n or cells & (cells - 1) or width < 1 or lists < 1 or n < 1:
             out.append(f"capacities out of range (cells {cells}, contacts per grain {width}, pair list {lists})")
         contacts, pairs, steps = (int(v) for v in self.counts)
         if not (0 <= contacts <= cap and 0 <= pairs <= lists and steps >= 0):

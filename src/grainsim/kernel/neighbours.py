@@ -43,17 +43,27 @@ def cell_size(radius, skin):
 
 
 @jit(inline="always")
-def list_pair(i, j, d2, radius, skin, gcont, gn, ci, cj, nli, nlj, npairs):
-    """Pair (i, j) at squared distance d2 appended when within reach and not in contact:
-    the new count, or -1 when the list is full."""
+def mark_partners(gcont, gn, ci, cj, i, partner):
+    """Mark i's contact partners j with partner[j] = i: a pair test then knows whether j is one
+    with a load, not a scan of i's contacts (whose end and result mispredict)."""
+    for m in range(gn[i]):
+        k = gcont[i, m]
+        partner[ci[k] + cj[k] - i] = i
+
+
+@jit(inline="always")
+def offer_pair(i, j, d2, keep, radius, skin, partner, nli, nlj, npairs):
+    """Pair (i, j) at squared distance d2 appended when ``keep`` (the cell test) holds, it is
+    within reach and j is not a contact partner of i (:func:`mark_partners`): the new count.
+
+    Without a branch: the pair is written at ``npairs`` in any case (a later one overwrites it
+    unless counted), which the list's capacity bounds. A count past the capacity means the list
+    is full; the caller returns -1."""
     reach = radius[i] + radius[j] + skin
-    if d2 < reach * reach and not in_contact(gcont, gn, ci, cj, i, j):
-        if npairs >= nli.shape[0]:
-            return -1
+    if npairs < nli.shape[0]:
         nli[npairs] = i
         nlj[npairs] = j
-        npairs += 1
-    return npairs
+    return npairs + (keep & (d2 < reach * reach) & (partner[j] != i))
 
 
 @jit
@@ -61,8 +71,8 @@ def build_pairs(pos, radius, skin, gcont, gn, ci, cj, nli, nlj, posref, cells):
     """Fill nli/nlj with the candidate pairs; returns their number, -1 on overflow.
 
     ``cells`` is scratch space, (4, M) int64 with M >= 2 N a power of two:
-    the hash table's heads, each grain's next grain in its bucket, and its
-    cell coordinates.
+    the hash table's heads, each grain's next grain in its bucket (from column
+    N on, the marks of :func:`mark_partners`), and its cell coordinates.
 
     The order is part of the result (contacts that form in one step take their
     rows in it): grains i ascending; the 9 cells around i's, x offset then y; in
@@ -84,8 +94,11 @@ def build_pairs(pos, radius, skin, gcont, gn, ci, cj, nli, nlj, posref, cells):
         head[b] = i
         posref[i, 0] = pos[i, 0]
         posref[i, 1] = pos[i, 1]
+    partner = cells[1, n:]
+    partner[:n] = -1
     npairs = 0
     for i in range(n):
+        mark_partners(gcont, gn, ci, cj, i, partner)
         for ox in range(-1, 2):
             for oy in range(-1, 2):
                 tx = cx[i] + ox
@@ -93,14 +106,14 @@ def build_pairs(pos, radius, skin, gcont, gn, ci, cj, nli, nlj, posref, cells):
                 j = head[_cell_hash(tx, ty, mask)]
                 # A bucket lists its grains in descending order: past j <= i it has no more pairs.
                 while j > i:
+                    dx = pos[i, 0] - pos[j, 0]
+                    dy = pos[i, 1] - pos[j, 1]
                     # Buckets can mix cells: keep only grains of the cell visited.
-                    if cx[j] == tx and cy[j] == ty:
-                        dx = pos[i, 0] - pos[j, 0]
-                        dy = pos[i, 1] - pos[j, 1]
-                        npairs = list_pair(i, j, dx * dx + dy * dy, radius, skin, gcont, gn, ci, cj, nli, nlj, npairs)
-                        if npairs < 0:
-                            return -1
+                    npairs = offer_pair(i, j, dx * dx + dy * dy, (cx[j] == tx) & (cy[j] == ty), radius, skin, partner,
+                                        nli, nlj, npairs)
                     j = nxt[j]
+        if npairs > nli.shape[0]:
+            return -1
     return npairs
 
 
@@ -127,18 +140,21 @@ def build_pairs3(pos, radius, skin, gcont, gn, ci, cj, nli, nlj, posref, cells):
         head[b] = i
         for d in range(3):
             posref[i, d] = pos[i, d]
+    partner = cells[1, n:]
+    partner[:n] = -1
     npairs = 0
     for i in range(n):
+        mark_partners(gcont, gn, ci, cj, i, partner)
         for o in range(27):
             tx = cx[i] + o // 9 - 1
             ty = cy[i] + (o // 3) % 3 - 1
             tz = cz[i] + o % 3 - 1
             j = head[_cell_hash3(tx, ty, tz, mask)]
             while j > i:
-                if cx[j] == tx and cy[j] == ty and cz[j] == tz:
-                    d2 = (pos[i, 0] - pos[j, 0]) ** 2 + (pos[i, 1] - pos[j, 1]) ** 2 + (pos[i, 2] - pos[j, 2]) ** 2
-                    npairs = list_pair(i, j, d2, radius, skin, gcont, gn, ci, cj, nli, nlj, npairs)
-                    if npairs < 0:
-                        return -1
+                d2 = (pos[i, 0] - pos[j, 0]) ** 2 + (pos[i, 1] - pos[j, 1]) ** 2 + (pos[i, 2] - pos[j, 2]) ** 2
+                npairs = offer_pair(i, j, d2, (cx[j] == tx) & (cy[j] == ty) & (cz[j] == tz), radius, skin, partner,
+                                    nli, nlj, npairs)
                 j = nxt[j]
+        if npairs > nli.shape[0]:
+            return -1
     return npairs
