@@ -27,7 +27,9 @@ whole window, the mean contacts, the cost per contact-step relative to the
 tree's first case, and for every tree after the first its ratio to the first
 tree; and, for trees that give the same numbers bit for bit (same chunks, same work), the
 quartiles of the per-chunk time ratios to the first tree (``paired_chunks``), the sound
-comparison on a loaded machine. Prints JSON.
+comparison on a loaded machine. Likewise ``relative_to_first_case_paired``: the quartiles,
+over the turns, of a chunk's cost per contact-step over that of the first case's chunk of
+the same turn (run moments apart, so under much the same load). Prints JSON.
 """
 
 from __future__ import annotations
@@ -153,16 +155,19 @@ def compare(trees: list[Tree], cases: list[tuple[str, float, str]], window: floa
         out[f"{scene}:{velocity:g}" + (f":{start}" if start else "")] = row
     for t in trees:
         base = out[next(iter(out))][t.name]["ns_per_contact_step"]
-        for row in out.values():
+        for i, row in enumerate(out.values()):
             row[t.name]["relative_to_first_case"] = row[t.name]["ns_per_contact_step"] / base
+            row[t.name]["relative_to_first_case_paired"] = paired_quartiles(sorted(
+                (x["seconds"] / x["contact_steps"]) / (y["seconds"] / y["contact_steps"])
+                for x, y in zip(chunks[t.name, i], chunks[t.name, 0])))
     return out
 
 
 def paired_quartiles(ratios: list[float]) -> dict:
-    """Quartiles of the ratios of two trees' times on the same chunks (sorted): trees that give the
-    same numbers bit for bit do the same work chunk for chunk, so each ratio compares like with
-    like, and the median ratio is not moved by the cost changing along the window, nor by the
-    few chunks the machine's load slowed (the window totals are)."""
+    """Quartiles of sorted ratios of paired chunks. Two trees that give the same numbers bit for
+    bit do the same work chunk for chunk, so each ratio of their times compares like with like,
+    and the median is not moved by the cost changing along the window, nor by the few chunks
+    the machine's load slowed (the window totals are)."""
     n = len(ratios)
     return {"q1": ratios[n // 4], "median": statistics.median(ratios), "q3": ratios[(3 * n) // 4], "chunks": n}
 
