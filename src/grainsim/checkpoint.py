@@ -80,10 +80,10 @@ class RunRecord:
     wall_seconds: float
     phase_seconds: dict
     observers: dict
+    """Observer name -> what its ``state()`` returned."""
     source_fingerprints: list = attrs.field(factory=list)
     """The code that computed the run so far, one :func:`grainsim.jit.source_fingerprint` per
     life of the run (a resumed run's lives may have run different code)."""
-    """Observer name -> what its ``state()`` returned."""
 
 
 def _digest(array: np.ndarray) -> str:
