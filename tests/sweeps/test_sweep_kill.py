@@ -3,6 +3,7 @@
 import contextlib
 import json
 import os
+import shutil
 import signal
 import subprocess
 import time
@@ -129,8 +130,11 @@ def test_kill_9_of_a_worker(tmp_path, popen_group):
         assert len(start_lines(out, done_id)) == 1
 
 
-def test_kill_9_mid_run_with_checkpoints_resumes_bit_identically(tmp_path, popen_group):
-    """--checkpoint-every: a run in progress when its sweep is killed continues from its last checkpoint."""
+@pytest.mark.parametrize("lose_run_directories", [False, True], ids=["run directory kept", "store alone"])
+def test_kill_9_mid_run_with_checkpoints_resumes_bit_identically(tmp_path, popen_group, lose_run_directories):
+    """--checkpoint-every: a run in progress when its sweep is killed continues from its last checkpoint,
+    from its run directory or, when only the results store is left (copied to another machine,
+    committed), from the store's copy of it."""
     import grainsim
     from grainsim.api import run
     from grainsim.sweeps.spec import load_sweep
@@ -142,6 +146,9 @@ def test_kill_9_mid_run_with_checkpoints_resumes_bit_identically(tmp_path, popen
     (point,) = load_sweep(sweep).points
     directory = out / "runs" / point.point_id
     wait_for(lambda: (directory / "checkpoint.npz").is_file() or proc.poll() is not None, 180, "a checkpoint")
+    if lose_run_directories:
+        wait_for(lambda: read_db(out, "SELECT point_id FROM checkpoints") or proc.poll() is not None, 60,
+                 "the store's copy of the checkpoint")
     children = [p.pid for p in psutil.Process(proc.pid).children(recursive=True)]
     os.kill(proc.pid, signal.SIGKILL)
     for pid in children:
@@ -150,11 +157,13 @@ def test_kill_9_mid_run_with_checkpoints_resumes_bit_identically(tmp_path, popen
     proc.wait(timeout=10)
     assert not (directory / "summary.json").exists(), "the run finished before the kill: make it longer"
     wait_for(lambda: not _alive(children), 20, "the killed workers to go")
+    if lose_run_directories:
+        shutil.rmtree(out / "runs")
 
     rerun = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
     assert rerun.returncode == 0, rerun.stderr
     (row,) = _final_checks(out, 1)
-    assert len(start_lines(out, point.point_id)) == 2
+    assert len(start_lines(out, point.point_id)) == (1 if lose_run_directories else 2)
     resumed = json.loads((directory / "summary.json").read_text())
     # The second life started from the checkpoint, not from t = 0 (the wall times cannot tell: on a
     # loaded machine the second attempt's imports outweigh the first life's steps).

@@ -2,13 +2,15 @@
 
 import csv
 import json
+import os
 import sqlite3
 
 import pytest
 
 from sweep_helpers import CONFIGS, grainsim_command, write_sweep
 from grainsim import cli
-from grainsim.sweeps.driver import MAX_LOST, LostRun, run_dir, run_sweep
+from grainsim.sweeps import driver
+from grainsim.sweeps.driver import MAX_LOST, CheckpointCarrier, LostRun, run_dir, run_sweep
 from grainsim.sweeps.export import export_csv
 from grainsim.sweeps.spec import load_sweep
 from grainsim.sweeps.store import Store, flatten, open_store
@@ -145,6 +147,76 @@ def test_a_summary_that_is_no_json_object_is_not_adopted(tmp_path, spec, text):
     (run_dir(out, point) / "summary.json").write_text(text)
     report, backend = run(spec, out, fake_summary)
     assert report.adopted == 0 and point in backend.submitted
+
+
+def test_checkpoints_are_carried_by_the_store(tmp_path, spec, monkeypatch):
+    """The store copies a running run's checkpoint when it changes and drops the copy when the run ends."""
+    out = tmp_path / "out"
+    point = spec.points[0].point_id
+    path = run_dir(out, point) / "checkpoint.npz"
+    path.parent.mkdir(parents=True)
+    monkeypatch.setattr(driver, "CARRY_SECONDS", 0.0)
+    with open_store(out) as store:
+        store.register(spec.points, spec.axis_keys)
+        store.start(point)
+        carrier = CheckpointCarrier(store, out)
+        carrier.look([point])                    # no file yet: nothing
+        assert store.carried_checkpoint(point) is None
+        path.write_bytes(b"first" * 1000)
+        carrier.look([point])
+        assert store.carried_checkpoint(point) == b"first" * 1000
+        store.conn.execute("UPDATE checkpoints SET written = -1")
+        carrier.look([point])                    # unchanged file: not copied again
+        assert store.conn.execute("SELECT written FROM checkpoints").fetchone()[0] == -1
+        path.write_bytes(b"second")
+        os.utime(path, ns=(1, 10**18))
+        carrier.look([point])
+        assert store.carried_checkpoint(point) == b"second"
+        monkeypatch.setattr(driver, "CARRIED_BYTES", 5)  # too large to carry: the last copy stays
+        path.write_bytes(b"third!")
+        os.utime(path, ns=(1, 2 * 10**18))
+        carrier.look([point])
+        assert store.carried_checkpoint(point) == b"second"
+        store.finish(point, fake_summary({"config": spec.points[0].config}))
+        assert store.carried_checkpoint(point) is None
+        assert store.conn.execute("SELECT COUNT(*) FROM checkpoints").fetchone()[0] == 0
+
+
+def test_a_carried_checkpoint_goes_back_into_a_lost_run_directory(tmp_path, spec):
+    """A store without its run directories (copied, committed) puts each run's checkpoint back before
+    the run starts again; a copy that is no zlib data, or expands past the cap, is not used."""
+    import zlib
+
+    from grainsim.config import load_config
+    from grainsim.sweeps.store import CARRIED_BYTES
+
+    out = tmp_path / "out"
+    a, b, c = (p.point_id for p in spec.points[:3])
+    with open_store(out) as store:
+        store.register(spec.points, spec.axis_keys)
+        for point in (a, b, c):
+            store.start(point)
+        store.keep_checkpoint(a, 1.0, b"a checkpoint")
+        store.conn.execute("INSERT INTO checkpoints VALUES (?, 1.0, ?)", (b, b"not zlib"))
+        store.conn.execute("INSERT INTO checkpoints VALUES (?, 1.0, ?)", (c, zlib.compress(bytes(CARRIED_BYTES + 1))))
+        assert store.carried_checkpoint(b) is None and store.carried_checkpoint(c) is None
+    seen = {}
+
+    def behaviour(task):
+        directory = run_dir(out, task["point_id"])
+        checkpoint = directory / "checkpoint.npz"
+        seen[task["point_id"]] = checkpoint.read_bytes() if checkpoint.is_file() else None
+        if checkpoint.is_file():
+            resolved = load_config(directory / "config.resolved.yaml")
+            assert resolved.digest() == load_config(task["config"]).digest()
+        return fake_summary(task)
+
+    report, _ = run(spec, out, behaviour, checkpoint_every=100.0)
+    assert report.done == 6
+    assert seen[a] == b"a checkpoint" and seen[b] is None and seen[c] is None
+    assert all(seen[p.point_id] is None for p in spec.points[3:])
+    with open_store(out) as store:
+        assert store.conn.execute("SELECT COUNT(*) FROM checkpoints").fetchone()[0] == 0
 
 
 def test_lost_runs_are_handed_out_again_then_failed(tmp_path, spec):

@@ -10,6 +10,11 @@ Resume rules (docs/sweeps.md):
   sweep died before committing it): then that result is *adopted*, not
   recomputed. The same holds for a run lost with its worker process.
 
+With checkpoints (local workers) the loop copies each running run's
+``checkpoint.npz`` into the store whenever the file changes, and writes it
+back into a run directory that has none before the run starts again: a
+store copied without its run directories resumes them all the same.
+
 Only this loop writes the store; each event is its own transaction. At most
 ``backend.capacity()`` runs are handed out at a time, so a row marked
 ``running`` is one that a worker really has.
@@ -26,15 +31,18 @@ from typing import Protocol
 
 import attrs
 
+from grainsim.checkpoint import CHECKPOINT
 from grainsim.io import atomic_write_text, atomic_output
-from grainsim.outdir import ensure_directory, locked
+from grainsim.outdir import RESOLVED, ensure_directory, locked
 from grainsim.sweeps.spec import SweepSpec
-from grainsim.sweeps.store import Store, hostname, open_store
+from grainsim.sweeps.store import CARRIED_BYTES, Store, hostname, open_store
 from grainsim.sweeps.worker import START_LOG
 
 MAX_LOST = 3
 """A point whose worker process died this many times (in one sweep) is marked failed."""
 POLL_SECONDS = 0.1
+CARRY_SECONDS = 5.0
+"""How often the loop looks for new checkpoints of its running runs (a stat per run)."""
 
 
 class LostRun(Exception):
@@ -118,6 +126,49 @@ def _write_files(out: Path, point_id: str, files: dict) -> None:
             continue
         with atomic_output(target) as stream:
             stream.write(files[name])
+
+
+class CheckpointCarrier:
+    """The store's copies of its running runs' checkpoints (see the module docstring)."""
+
+    def __init__(self, store: Store, out: Path):
+        self.store, self.out = store, out
+        self.copied: dict[str, int] = {}
+        self.next_look = 0.0
+
+    def restore(self, point) -> None:
+        """Put the store's copy into the run directory of ``point`` if it has no checkpoint."""
+        directory = run_dir(self.out, point.point_id)
+        if (directory / CHECKPOINT).exists():
+            return
+        data = self.store.carried_checkpoint(point.point_id)
+        if data is None:
+            return
+        from grainsim.config import load_config
+
+        directory.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(directory / RESOLVED, load_config(point.config).to_yaml())
+        with atomic_output(directory / CHECKPOINT) as stream:
+            stream.write(data)
+
+    def look(self, point_ids) -> None:
+        """Copy the checkpoints written since the last look (at most every CARRY_SECONDS)."""
+        now = time.monotonic()
+        if now < self.next_look:
+            return
+        self.next_look = now + CARRY_SECONDS
+        for point_id in point_ids:
+            path = run_dir(self.out, point_id) / CHECKPOINT
+            try:
+                stat = path.stat()
+                if self.copied.get(point_id) == stat.st_mtime_ns or stat.st_size > CARRIED_BYTES:
+                    continue
+                # Checkpoints are replaced by a rename: an open file is one whole checkpoint.
+                data = path.read_bytes()
+            except OSError:
+                continue
+            self.store.keep_checkpoint(point_id, stat.st_mtime, data)
+            self.copied[point_id] = stat.st_mtime_ns
 
 
 def _first_line(text: str) -> str:
@@ -215,15 +266,19 @@ def _loop(store, out, todo, make_backend, report, progress, console, name, check
     inflight: dict = {}
     lost_count: dict[str, int] = {}
     backend = make_backend()
-    host = hostname() if backend.name == "local" else None
+    local = backend.name == "local"
+    host = hostname() if local else None
+    carrier = CheckpointCarrier(store, out) if local and checkpoint_every is not None else None
     try:
         with _Display(progress, len(todo), name, console) as display:
             while queue or inflight:
                 while queue and len(inflight) < backend.capacity():
                     point = queue.popleft()
+                    if carrier is not None:
+                        carrier.restore(point)
                     store.start(point.point_id, host)
                     task = {"point_id": point.point_id, "config": point.config}
-                    if backend.name == "local":
+                    if local:
                         task["out"] = str(run_dir(out, point.point_id))
                         task["checkpoint_every"] = checkpoint_every
                     else:
@@ -232,6 +287,8 @@ def _loop(store, out, todo, make_backend, report, progress, console, name, check
                 display.update(report.done, report.failed, len(inflight))
                 finished = [h for h in inflight if backend.done(h)]
                 if not finished:
+                    if carrier is not None:
+                        carrier.look([point.point_id for point in inflight.values()])
                     time.sleep(POLL_SECONDS)
                     continue
                 lost_any = False

@@ -13,6 +13,10 @@ Tables
               per scalar summary field (flattened with dots, e.g.
               ``"energy_fractions.rolling_friction"``), added as they appear.
 ``attempts``  one row per start of a run: when, where, how it ended.
+``checkpoints`` the last checkpoint of each run in progress (``--checkpoint-every``),
+              zlib-compressed, gone once the run ends: a store copied to another
+              machine (or committed, as the validation campaigns are) resumes its
+              runs in progress from there, without their run directories.
 
 A store is data: it is opened with ``trusted_schema`` off, and an existing
 file must pass SQLite's ``quick_check`` and hold grainsim's tables and no
@@ -28,6 +32,7 @@ import json
 import socket
 import sqlite3
 import time
+import zlib
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -72,7 +77,17 @@ CREATE TABLE IF NOT EXISTS attempts (
     error       TEXT
 );
 CREATE INDEX IF NOT EXISTS attempts_point ON attempts(point_id);
+CREATE TABLE IF NOT EXISTS checkpoints (
+    point_id    TEXT PRIMARY KEY REFERENCES runs(point_id),
+    written     REAL NOT NULL,
+    data        BLOB NOT NULL
+);
 """
+
+CARRIED_BYTES = 32 * 2**20
+"""The largest checkpoint file a store carries, and the most a carried copy may expand to: a
+BCCA collision of ~2 x 23 000 grains (a checkpoint of 2 x 1024 grains is 1.5 MB, 0.4 MB
+compressed). A larger one stays in its run directory only: a store is committed and copied."""
 
 
 def quote(name: str) -> str:
@@ -296,6 +311,7 @@ class Store:
                     outcome.get("started"), json.dumps(summary, sort_keys=True), *columns.values(), point_id,
                 ),
             )
+            conn.execute("DELETE FROM checkpoints WHERE point_id = ?", (point_id,))
 
     def fail(self, point_id: str, error: str, outcome: dict | None = None) -> None:
         outcome = outcome or {}
@@ -310,6 +326,32 @@ class Store:
                 "UPDATE runs SET status = 'failed', error = ?, finished_at = ?, run_seconds = ?, host = ? WHERE point_id = ?",
                 (error, now, outcome.get("seconds"), outcome.get("host"), point_id),
             )
+            conn.execute("DELETE FROM checkpoints WHERE point_id = ?", (point_id,))
+
+    # -------------------------------------------------------------- checkpoints carried
+
+    def keep_checkpoint(self, point_id: str, written: float, data: bytes) -> None:
+        """Hold a copy of a running run's checkpoint file (its bytes and modification time),
+        in place of the one before."""
+        with self._transaction() as conn:
+            conn.execute(
+                "INSERT OR REPLACE INTO checkpoints(point_id, written, data) VALUES (?, ?, ?)",
+                (point_id, written, zlib.compress(data, 6)),
+            )
+
+    def carried_checkpoint(self, point_id: str) -> bytes | None:
+        """The checkpoint file the store holds for ``point_id``, or None (none, or a copy that
+        is not what :meth:`keep_checkpoint` wrote: the run then starts again, as from a damaged
+        file in its directory)."""
+        row = self.conn.execute("SELECT data FROM checkpoints WHERE point_id = ?", (point_id,)).fetchone()
+        if row is None or not isinstance(row["data"], bytes):
+            return None
+        inflate = zlib.decompressobj()
+        try:
+            data = inflate.decompress(row["data"], CARRIED_BYTES)
+        except zlib.error:
+            return None
+        return None if inflate.unconsumed_tail or not inflate.eof else data
 
     # -------------------------------------------------------------- reading
 
