@@ -61,7 +61,7 @@ class Timed:
         s, k = self.sim.state, self.sim.kernel
         return k.contact_forces(
             s.pos, s.rot, s.frc, s.trq, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, s.cgeom,
-            s.csteady, s.gcont, s.gn, s.nli, s.nlj, s.counts, self.sim.mdata,
+            s.csteady, s.gcont, s.gn, s.nli, s.nlj, s.counts, s.clock, self.sim.mdata,
         )
 
     def sample(self, steps: int) -> None:

@@ -126,7 +126,7 @@ def measure(sintered: bool, grains: int, steps: int, repeats: int) -> dict:
         ),
         "contact_forces": lambda: kern.contact_forces(
             st().pos, st().rot, st().frc, st().trq, st().radius, st().ci, st().cj, st().cmodel, st().cptr,
-            st().cstate, st().cpend, st().cgeom, st().csteady, st().gcont, st().gn, st().nli, st().nlj, st().counts, md,
+            st().cstate, st().cpend, st().cgeom, st().csteady, st().gcont, st().gn, st().nli, st().nlj, st().counts, st().clock, md,
         ),
     }
     k_n = 1.0
