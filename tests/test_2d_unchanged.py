@@ -46,9 +46,11 @@ RUNS = {
     "pair": "c1fbb0c126c69042e0044b94f19be9df",
     "collision": "9ef4d4017a5111948c1ad6f100cc28bb",
 }
-RUNS_CPU = "skylake-avx512"
-"""The CPU the run digests were made on: numba compiles for the host, and another instruction
-set may round differently (a kernel source digest holds everywhere, a run digest only here)."""
+RUNS_CPUS = ("skylake-avx512", "znver3")
+"""The CPUs the run digests were made on: numba compiles for the host, and another instruction
+set may round differently (a kernel source digest holds everywhere, a run digest only where it
+was checked). Made on skylake-avx512; on znver3 (AMD Zen 3: AVX2 and FMA, no AVX-512) cac3a7a
+and 9cafd67 both give these same three digests."""
 
 
 def digest(sim) -> str:
@@ -73,8 +75,9 @@ def test_2d_kernel_source_unchanged(name):
 def test_2d_runs_unchanged(name, hexagon):
     """3000 steps of seven grains with cuts and breaks (the conservation tests' hexagon), 2000 of
     a pair that collides off-centre, 2000 of a sintered 2 x 16 BCCA collision with rough contacts."""
-    if llvmlite.binding.get_host_cpu_name() != RUNS_CPU:
-        pytest.skip(f"the run digests were made on a {RUNS_CPU} CPU; numba compiles for this one differently")
+    cpu = llvmlite.binding.get_host_cpu_name()
+    if cpu not in RUNS_CPUS:
+        pytest.skip(f"the run digests were checked on {', '.join(RUNS_CPUS)}, not on this {cpu}")
     if name == "hexagon":
         sim = Simulation(hexagon(speed=3.0, spin=3e8, seed=3), 2e-12, 0.2e-7)
         sim.advance(3000)

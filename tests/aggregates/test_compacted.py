@@ -31,7 +31,7 @@ from grainsim.scenes import SCENES, place_pair
 from grainsim.simulation import Scene, Simulation
 from grainsim.state import SPHERE
 from grainsim.timestep import choose_time_step
-from test_2d_unchanged import RUNS_CPU
+from test_2d_unchanged import RUNS_CPUS
 from grainsim_jkr.model import MODEL as JKR
 from grainsim_jkr.model import JKRParams
 
@@ -108,7 +108,8 @@ def test_contacts_per_grain_exceed_bcca_and_rise_with_growth_velocity(slow_64, f
 
 AT_20_DIGEST = "b61a83e65ad0813ffd6f4c3a08f632ad"
 """aggregate_digest of compacted(8, 20 m/s, seed 4), made on the commit before the 3D growth
-collisions (6f4f413) on a RUNS_CPU machine: the 2D aggregates stay bit for bit what they were."""
+collisions (6f4f413) on a skylake-avx512 machine, and the same on znver3 (9cafd67): the 2D aggregates stay
+bit for bit what they were (on the RUNS_CPUS)."""
 
 
 def aggregate_digest(agg) -> str:
@@ -128,7 +129,7 @@ def test_same_seed_same_aggregate():
     assert np.array_equal(a.positions, b.positions)
     assert np.array_equal(a.contacts, b.contacts)
     assert a.provenance["rules"] == b.provenance["rules"]
-    if llvmlite.binding.get_host_cpu_name() == RUNS_CPU:
+    if llvmlite.binding.get_host_cpu_name() in RUNS_CPUS:
         assert aggregate_digest(a) == AT_20_DIGEST
 
 
