@@ -85,8 +85,8 @@ def test_parallel_kernel_bit_identical_for_1_and_2_threads():
     # steps: never above a grain's lowest contact row (one above would let two lanes add onto
     # the grain at once), and mostly at it.
     for sim in (one, two, five):
-        lowest = sim._work[1][sim.lanes:-1]
-        assert sim._work[1][-1] == sim.state.n_contacts
+        lowest = sim._work[1][sim.lanes:-2]
+        assert sim._work[1][-2] == sim.state.n_contacts
         for g in np.flatnonzero(sim.state.gn):
             assert lowest[g] <= sim.state.gcont[g, : sim.state.gn[g]].min(), g
         exact = [lowest[g] == sim.state.gcont[g, : sim.state.gn[g]].min() for g in np.flatnonzero(sim.state.gn)]

@@ -72,10 +72,11 @@ def threads_for(setting, auto: int | None = None) -> int:
 
 
 LANES_PER_THREAD = 1
-"""Lanes of the multi-threaded kernel's contact pass and touch test per thread: their parallel
-loops hand each lane a contiguous share of the contacts and of the listed pairs, one parallel
-region per pass and step (grainsim.kernel.template.contact_forces_lanes; the grain passes take
-``NUMBA_NUM_THREADS`` lanes, grainsim.kernel.template.grain_lanes)."""
+"""Lanes of the multi-threaded kernel's contact pass per thread: each lane a contiguous share of
+the contacts, taken by the threads as they come free (grainsim.kernel.template.steady_lanes;
+the grain passes take ``NUMBA_NUM_THREADS`` lanes, grainsim.kernel.template.grain_lanes).
+Measured in one quiet window, 2 x 16384 grains: 2, 4 and 8 lanes on two threads 1.64x, 1.66x
+and 1.65x the serial kernel (docs/performance.md): more lanes buy nothing there."""
 
 
 @attrs.define(eq=False)
@@ -313,14 +314,9 @@ class Simulation:
                 *(self._lane_work(s) if parallel else ()),
             )
 
-        if not parallel:
-            self._retrying(chunk)
-            return
-        # The lanes are handed to the threads as they come free (numba's dynamic schedule):
-        # with more lanes than threads, the threads' shares of the work even out.
-        with numba.parallel_chunksize(1):
-            self._retrying(chunk)
-        self.parallel_steps += int(nsteps)
+        self._retrying(chunk)
+        if parallel:
+            self.parallel_steps += int(nsteps)
 
     def _parallel_kernel(self):
         """The multi-threaded kernel and its scratch (one block per lane), made at first use."""
@@ -340,9 +336,9 @@ class Simulation:
         rows are found again at each chunk's first step (-1): the state may have been restored."""
         rows = self._parallel[0].F_ROWS
         work = self._work
-        if work is None or work[0].shape[0] != s.ci.shape[0] or work[1].shape[0] != self.lanes + s.n_grains + 1:
-            work = self._work = (np.zeros((s.ci.shape[0], rows)), np.zeros(self.lanes + s.n_grains + 1, np.int64))
-        work[1][-1] = -1
+        if work is None or work[0].shape[0] != s.ci.shape[0] or work[1].shape[0] != self.lanes + s.n_grains + 2:
+            work = self._work = (np.zeros((s.ci.shape[0], rows)), np.zeros(self.lanes + s.n_grains + 2, np.int64))
+        work[1][-2] = -1
         return work
 
     @property

@@ -32,6 +32,7 @@ from numba import prange
 
 from grainsim.jit import jit
 
+from grainsim.kernel.atomic import take_next
 from grainsim.kernel.clock import (
     C_CONTACT_STEPS, C_DEFERRED, C_FULL_LAW, C_LISTED, C_REBUILDS, C_STEADY_CUTS, C_STEPS, LANE_BUSY, LANE_CLOCKS,
     P_DEFERRED, P_FORMATION, P_FULL_LAW, P_GRAINS, P_NEIGHBOURS, P_OUTSIDE, P_OWNERS, P_STEADY, P_SUMS,
@@ -438,7 +439,8 @@ def contact_forces_lanes(
 
     0. The grain pass before it zeroed the forces and torques, in its lanes (:func:`zero_forces`).
     1. Serially, what decides the grains' owners: each grain's lowest contact row, or a lower
-       one, in ``lwork[L:-1]`` (:func:`lower_rows`).
+       one, in ``lwork[L:-2]`` (:func:`lower_rows`; ``lwork[-2]``: how many rows that accounts
+       for, ``lwork[-1]``: the next lane to take, :func:`steady_lanes`).
     2. :func:`steady_lanes`: the contacts in L lanes of contiguous blocks (L = ``cgeom.shape[0]``,
        one scratch block each): every contact's geometry and steady law, and its sums onto
        the grains that the lane owns (those whose lowest contact row lies in the lane), as
@@ -457,8 +459,8 @@ def contact_forces_lanes(
     """
     n = counts[N_CONTACTS]
     lanes = cgeom.shape[0]
-    lowest = lwork[lanes:-1]
-    lower_rows(ci, cj, lowest, lwork[-1], n)
+    lowest = lwork[lanes:-2]
+    lower_rows(ci, cj, lowest, lwork[-2], n)
     tick(clock, P_OWNERS)
     steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, lowest, n, clock, mdata,
                  cforce, cpend, lwork)
@@ -497,7 +499,7 @@ def contact_forces_lanes(
         k = cpend[p]
         if k < counts[N_CONTACTS]:
             lower_rows(ci, cj, lowest, k, k + 1)
-    lwork[-1] = counts[N_CONTACTS]
+    lwork[-2] = counts[N_CONTACTS]
     return status
 
 
@@ -546,12 +548,12 @@ def add_to_grain(frc, trq, g, fx, fy, m):
 @jit  # <parallel>
 def steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, lowest, n, clock, mdata,
                  cforce, cpend, lwork):
-    """:func:`steady_block` of every block of contacts, in L lanes of contiguous blocks: lane l
-    takes blocks ``lane_start(blocks, L, l)`` on in scratch block l, adds each contact's
-    results onto the grains it owns (see :func:`contact_forces_lanes`) and lists, in order,
-    in ``cpend`` from its first contact on (their number in ``lwork[l]``), the contacts with
-    an addition onto another lane's grain, or that the steady pass left or cut, each with
-    its row of ``cforce``.
+    """:func:`steady_block` of every block of contacts, in L lanes of contiguous blocks, each
+    run by the next thread free: lane l takes blocks ``lane_start(blocks, L, l)`` on in scratch
+    block l, adds each contact's results onto the grains it owns (see
+    :func:`contact_forces_lanes`) and lists, in order, in ``cpend`` from its first contact on
+    (their number in ``lwork[l]``), the contacts with an addition onto another lane's grain, or
+    that the steady pass left or cut, each with its row of ``cforce``.
 
     Each lane writes only its own scratch, its own contacts' rows of ``cstate``, ``cptr``,
     ``cforce`` and ``cpend``, and its own grains' ``frc`` and ``trq``: no two threads write
@@ -561,18 +563,27 @@ def steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom
     """
     lanes = cgeom.shape[0]
     blocks = (n + FORCE_BLOCK - 1) // FORCE_BLOCK
+    ahead = lwork.shape[0] - 1
+    lwork[ahead] = 0
     # <generated:lane_params>
     # </generated:lane_params>
-    for lane in prange(lanes):
+    # One worker per thread (grain_lanes: NUMBA_NUM_THREADS), each taking the next lane not
+    # yet taken until none is left. numba's own schedule gives each thread a fixed contiguous
+    # share of a prange's iterations, with or without parallel_chunksize (measured: OpenMP's
+    # static schedule), so with more lanes than threads a thread held up made the region wait.
+    for worker in prange(grain_lanes()):
         # <generated:lane_mdata>
         params = mdata
         # </generated:lane_mdata>
-        since = stamp()
-        first = lane_start(blocks, lanes, lane) * FORCE_BLOCK
-        lwork[lane] = steady_lane(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom[lane], csteady[lane],
-                                  lowest, first, min(n, lane_start(blocks, lanes, lane + 1) * FORCE_BLOCK), params,
-                                  cforce, cpend)
-        lane_clock(clock, lane, since)
+        lane = take_next(lwork, ahead)
+        while lane < lanes:
+            since = stamp()
+            first = lane_start(blocks, lanes, lane) * FORCE_BLOCK
+            lwork[lane] = steady_lane(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom[lane],
+                                      csteady[lane], lowest, first,
+                                      min(n, lane_start(blocks, lanes, lane + 1) * FORCE_BLOCK), params, cforce, cpend)
+            lane_clock(clock, lane, since)
+            lane = take_next(lwork, ahead)
 
 
 @jit
