@@ -16,8 +16,10 @@ multi-threaded contact pass scattered per lane, and again when a block of the st
 with many contacts due a rolling cut came to run ``steady_force`` alone (``ROLLING``), and
 again when the grain lanes' loops became ordinary jitted functions (no longer inlined) and
 the multi-threaded kernel's owners, clocks and zeroing were added (the serial kernel: the
-same operations in the same order); the run digests were kept: the serial kernel's numbers
-did not move.
+same operations in the same order), and again when the multi-threaded kernel's lanes came to
+be taken from a counter (the serial kernel: its import line and docstrings only); the run
+digests were kept: the serial kernel's numbers did not move (the last time checked on an AMD
+EPYC host, where the run tests skip: the same three digests by this file's functions).
 """
 
 import hashlib
@@ -40,7 +42,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "b1e651e299f63684184afd51ae9646e7", "collision": "e6a746a2b8cf5503cf2da3f7e48ffb5a"}
+KERNELS = {"pair": "532b27da7532ec0cae53b256caa0baa3", "collision": "98c5dedd78171b5707ec24acdc5d7c52"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

@@ -12,6 +12,7 @@ import pytest
 import grainsim
 from grainsim.api import prepare
 from grainsim.configtools import ConfigError
+from grainsim.kernel.atomic import take_next
 from grainsim.simulation import (
     AUTO_THREADS, OMP_WAIT_POLICY, PARALLEL_CONTACTS, SPIN_COUNT, Simulation, threads_for,
 )
@@ -95,6 +96,30 @@ def test_parallel_kernel_bit_identical_for_1_and_2_threads():
     assert os.environ["OMP_WAIT_POLICY"] == (WAIT_POLICY_GIVEN or OMP_WAIT_POLICY)
     if not (WAIT_POLICY_GIVEN or SPIN_COUNT_GIVEN):
         assert os.environ["GOMP_SPINCOUNT"] == str(SPIN_COUNT)
+
+
+@numba.njit(parallel=True)
+def _take_all(counter, hits):
+    for _ in numba.prange(numba.config.NUMBA_NUM_THREADS):
+        n = take_next(counter, 1)
+        while n < hits.shape[0]:
+            hits[n] += 1  # only the thread that took n writes it
+            n = take_next(counter, 1)
+
+
+@pytest.mark.skipif(not TWO, reason="numba runs one thread here")
+def test_take_next_hands_out_each_number_once():
+    """The multi-threaded contact pass's lanes are taken from this counter: a number taken twice
+    would sum a lane's forces twice, one never taken would lose them. (That two threads never
+    get the same number is LLVM's ``atomicrmw``; a plain load and store passed this test too in
+    20 runs of 200 000 numbers: it checks the element, the old value returned, the step.)"""
+    numba.set_num_threads(2)
+    for _ in range(20):
+        counter = np.array([7, 0, 7], np.int64)  # its neighbours must not move
+        hits = np.zeros(5000, np.int64)
+        _take_all(counter, hits)
+        assert np.all(hits == 1)
+        assert counter[1] == hits.shape[0] + numba.config.NUMBA_NUM_THREADS and counter[0] == counter[2] == 7
 
 
 def test_small_scene_with_two_threads_stays_serial(tmp_path):
