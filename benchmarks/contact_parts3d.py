@@ -37,19 +37,22 @@ def main():
     block = kernel.BLOCK
 
     @numba.njit
-    def blocks(calls, steady, pos, rot, radius, ci, cj, cmodel, cptr, cgeom, csteady, cstate, mdata, n):
+    def blocks(calls, steady, pos, rot, ci, cj, cmodel, table, cgeom, csteady, cstate, mdata, n):
         geom = cgeom.reshape(cgeom.size)
         results = csteady.reshape(csteady.size)
         for _ in range(calls):
             for start in range(0, n, block):
                 stop = min(n, start + block)
-                present = kernel.gather(pos, rot, radius, ci, cj, cmodel, cptr, geom, start, stop)
+                present = kernel.gather(pos, rot, ci, cj, cmodel, geom, start, stop)
                 if steady:
-                    kernel.steady_forces(mdata, cmodel, cstate, geom, results, start, stop, present)
+                    kernel.steady_forces(mdata, cmodel, cstate, geom, table, results, start, stop, present)
 
     n = s.n_contacts
-    arrays = (s.pos, s.rot, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cgeom, s.csteady, s.cstate, sim.mdata, n)
+    (table,) = sim._contact_table(s)
+    kernel.body_table(table, s.radius, s.ci, s.cj, s.cptr, s.counts)
+    arrays = (s.pos, s.rot, s.ci, s.cj, s.cmodel, table, s.cgeom, s.csteady, s.cstate, sim.mdata, n)
     blocks(1, True, *arrays)  # compile the timing loops outside the timing
+    contact_pass(sim, 1)
 
     def per_contact(run) -> float:
         t0 = time.process_time()

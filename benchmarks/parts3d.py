@@ -6,7 +6,7 @@ The 3D JKR collision of ``common.standard_config(False, N, dimensions=3)`` (the
 scene of configs/3d/bcca_nonsintered.yaml) at t = 0, its aggregates' own
 contacts. Per round, one chunk of ``--steps`` whole steps (the kernel's
 ``run_chunk``) and as many calls of the contact pass alone
-(``compute_forces`` at the same positions, no neighbour-list build), in
+(``forces``, ``compute_forces`` at the same positions, no neighbour-list build), in
 alternating order; the grain passes (kicks and drift) are the difference.
 Prints JSON: the medians over the rounds in microseconds per step (CPU time of
 this process: less disturbed than the wall time by other jobs on a shared
@@ -25,13 +25,16 @@ from grainsim.api import prepare
 
 
 def contact_pass(sim, steps: int) -> float:
-    """CPU seconds per call of the contact pass alone."""
+    """CPU seconds per call of the contact pass alone (with a chunk's contact table, made
+    before the timing as ``run_chunk`` makes it once per chunk)."""
     s = sim.state
+    (table,) = sim._contact_table(s)
+    sim.kernel.body_table(table, s.radius, s.ci, s.cj, s.cptr, s.counts)
     t0 = time.process_time()
     for _ in range(steps):
-        sim.kernel.compute_forces(
+        sim.kernel.forces(
             s.pos, s.rot, s.frc, s.trq, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, s.cgeom,
-            s.csteady, s.gcont, s.gn, s.nli, s.nlj, s.posref, s.cells, s.counts, s.clock, sim.skin, sim.mdata, False,
+            s.csteady, s.gcont, s.gn, s.nli, s.nlj, s.posref, s.cells, s.counts, sim.skin, sim.mdata, False, table,
         )
     return (time.process_time() - t0) / steps
 

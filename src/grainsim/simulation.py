@@ -208,6 +208,7 @@ class Simulation:
         self.kernel = load_kernel(self.models, scene.touch, profile, dimensions=self.dimensions)
         self._parallel = None
         self._work = None
+        self._table = None
         self.ledger = Ledger(self.models)
         self.restart = RestartCopy()
         """The state the current kernel call started from (grainsim.restart)."""
@@ -234,6 +235,7 @@ class Simulation:
             lambda s: self.kernel.compute_forces(
                 s.pos, s.rot, s.frc, s.trq, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, s.cgeom,
                 s.csteady, s.gcont, s.gn, s.nli, s.nlj, s.posref, s.cells, s.counts, s.clock, self.skin, self.mdata, True,
+                *self._contact_table(s),
             )
         )
         self.ledger.start(self.state, self.kernel, self.mdata)
@@ -310,7 +312,7 @@ class Simulation:
                 int(nsteps), self.dt, self.skin, s.pos, s.vel, s.frc, s.phi, s.rot, s.omega, s.trq, s.radius,
                 s.inv_mass, s.inv_inertia, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, g, sd, s.gcont,
                 s.gn, s.nli, s.nlj, s.posref, s.cells, s.counts, s.clock, self.mdata,
-                *(self._lane_work(s) if parallel else ()),
+                *(self._lane_work(s) if parallel else self._contact_table(s)),
             )
 
         if not parallel:
@@ -332,6 +334,15 @@ class Simulation:
                 np.zeros((self.lanes, STEADY_ROWS, FORCE_BLOCK)),
             )
         return self._parallel
+
+    def _contact_table(self, s) -> tuple:
+        """The 3D kernel's contact table (grainsim.kernel.template3d.body_table), sized to the
+        state's contact capacity, kept between chunks (the kernel fills it at each call); () in 2D."""
+        if self.dimensions != 3:
+            return ()
+        if self._table is None or self._table.shape[1] != s.ci.shape[0]:
+            self._table = np.zeros((self.kernel.B_ROWS, s.ci.shape[0]))
+        return (self._table,)
 
     def _lane_work(self, s):
         """The multi-threaded kernel's per-contact results (``cforce``) and per-lane lists

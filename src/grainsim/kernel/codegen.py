@@ -157,7 +157,7 @@ def _steady_loops3(models) -> list[str]:
         if not model.has("steady_force"):
             continue
         body = [
-            "ri, rj, dist, nc, n1, n2, t1, t2 = column(geom, b)",
+            "ri, rj, dist, nc, n1, n2, t1, t2 = column(geom, table, k, b)",
             f"f, m1, m2, handled, value = steady_force_{i}(mdata[{i}], cstate, k, ri, rj, dist, nc, n1, n2, t1, t2)",
             "put_steady(steady, b, f, m1, m2, handled, value)",
         ]

@@ -50,14 +50,18 @@ NO_TAG = np.int64(0)
 
 # Rows of the steady pass's scratch, in the flat views of the state's cgeom and csteady (sized for
 # the 2D kernel's rows; grainsim.state): a block's gathered inputs (the centres' offset, both
-# quaternions, the body-frame pointers, the radii), then its steady results.
-G_D, G_QI, G_QJ, G_PTR, G_RI, G_RJ = 0, 3, 7, 11, 23, 24
-G_ROWS = 25
+# quaternions), then its steady results.
+G_D, G_QI, G_QJ = 0, 3, 7
+G_ROWS = 11
+# Rows of a chunk's contact table (body_table): what the steady loops read in place, contiguous
+# by contact, instead of copying it into the block: the body-frame pointers and the radii.
+B_PTR, B_RI, B_RJ = 0, 12, 13
+B_ROWS = 14
 S_F, S_M1, S_M2, S_HANDLED, S_VALUE = 0, 3, 6, 9, 10
 S_ROWS = 11
 BLOCK = 64
-"""Contacts per block of the steady pass, a multiple of 8 (the vector width): a block's 25 + 12
-rows (19 KB) stay in the level-1 cache between the gathers, the steady loops and the sums (at
+"""Contacts per block of the steady pass, a multiple of 8 (the vector width): a block's 11 + 12
+rows (12 KB; 25 + 12 before the contact table) stay in the level-1 cache between the gathers, the steady loops and the sums (at
 200 they were 59 KB; measured on the 2 x 1024 3D scene, the sums 24 -> 15 ns per contact)."""
 if BLOCK * G_ROWS > FORCE_BLOCK * GEOMETRY_ROWS or BLOCK * (S_ROWS + 1) > FORCE_BLOCK * STEADY_ROWS:
     # (and a row of columns after the results: steady_forces)
@@ -90,9 +94,10 @@ def steady_slot(mid):
 
 
 @jit
-def steady_forces(mdata, cmodel, cstate, geom, steady, start, stop, present):
+def steady_forces(mdata, cmodel, cstate, geom, table, steady, start, stop, present):
     """The steady force of contacts start..stop-1 into the flat ``steady`` (column k - start),
-    from their geometry in the flat ``geom``: one loop per model with a steady law present in the
+    from their gathered inputs in the flat ``geom`` and their columns of the contact ``table``
+    (:func:`body_table`): one loop per model with a steady law present in the
     block (bit m of ``present``), vectorised by LLVM; when the scene has several models, masked
     by the model, or over the columns of its contacts only when they are fewer than 1 / MINORITY
     of the block (listed in the int64 view of the row after the results), as in 2D. A contact
@@ -104,25 +109,30 @@ def steady_forces(mdata, cmodel, cstate, geom, steady, start, stop, present):
 
 
 @jit(inline="always")
-def column(geom, b):
-    """(ri, rj, dist, nc, n1, n2, t1, t2), a law's arguments, from the gathered inputs in column b
-    of the flat ``geom`` (:func:`gather`): :func:`contact_geometry`'s operations, so its bits,
-    computed in the vectorised loop."""
+def column(geom, table, k, b):
+    """(ri, rj, dist, nc, n1, n2, t1, t2), a law's arguments, for contact k from the gathered
+    inputs in column b of the flat ``geom`` (:func:`gather`) and column k of the contact ``table``:
+    :func:`contact_geometry`'s operations, so its bits, computed in the vectorised loop."""
     dist, nc = direction(rows(geom, G_D, b))
     qi = (geom[G_QI * BLOCK + b], geom[(G_QI + 1) * BLOCK + b], geom[(G_QI + 2) * BLOCK + b],
           geom[(G_QI + 3) * BLOCK + b])
     qj = (geom[G_QJ * BLOCK + b], geom[(G_QJ + 1) * BLOCK + b], geom[(G_QJ + 2) * BLOCK + b],
           geom[(G_QJ + 3) * BLOCK + b])
-    return (geom[G_RI * BLOCK + b], geom[G_RJ * BLOCK + b], dist, nc, rotated(qi, rows(geom, G_PTR, b)),
-            rotated(qj, rows(geom, G_PTR + 3, b)), rotated(qi, rows(geom, G_PTR + 6, b)),
-            rotated(qj, rows(geom, G_PTR + 9, b)))
+    return (table[B_RI, k], table[B_RJ, k], dist, nc, rotated(qi, table_rows(table, B_PTR, k)),
+            rotated(qj, table_rows(table, B_PTR + 3, k)), rotated(qi, table_rows(table, B_PTR + 6, k)),
+            rotated(qj, table_rows(table, B_PTR + 9, k)))
 
 
 @jit(inline="always")
-def gather(pos, rot, radius, ci, cj, cmodel, cptr, geom, start, stop):
-    """The inputs of the contacts start..stop-1 into the columns of the flat ``geom`` (copies:
-    the arithmetic runs in the vectorised loop, :func:`column`); returns the bit mask of the models
-    present."""
+def table_rows(table, row, k):
+    return table[row, k], table[row + 1, k], table[row + 2, k]
+
+
+@jit(inline="always")
+def gather(pos, rot, ci, cj, cmodel, geom, start, stop):
+    """The inputs of the contacts start..stop-1 that change at every step into the columns of the
+    flat ``geom`` (copies: the arithmetic runs in the vectorised loop, :func:`column`); returns
+    the bit mask of the models present."""
     present = np.int64(0)
     for k in range(start, stop):
         # Unsigned indices: no negative-index wraparound per access.
@@ -134,12 +144,27 @@ def gather(pos, rot, radius, ci, cj, cmodel, cptr, geom, start, stop):
         for c in range(4):
             geom[(G_QI + c) * BLOCK + b] = rot[gi, c]
             geom[(G_QJ + c) * BLOCK + b] = rot[gj, c]
-        for c in range(12):
-            geom[(G_PTR + c) * BLOCK + b] = cptr[k, c]
-        geom[G_RI * BLOCK + b] = radius[gi]
-        geom[G_RJ * BLOCK + b] = radius[gj]
         present |= 1 << cmodel[k]
     return present
+
+
+@jit
+def body_table(table, radius, ci, cj, cptr, counts):
+    """Fill the contact table (B_ROWS, capacity), a scratch the simulation owns, rows by
+    contact: each contact's body-frame pointers and its grains' radii, which change only when
+    the contact forms, has a spring cut or moves row (:func:`set_table`), so the steady loops
+    read them in place instead of copying them into every block at every step."""
+    for k in range(counts[N_CONTACTS]):
+        set_table(table, radius, ci, cj, cptr, k)
+
+
+@jit(inline="always")
+def set_table(table, radius, ci, cj, cptr, k):
+    """Contact k's column of the contact table, from its row of the state."""
+    for c in range(12):
+        table[B_PTR + c, k] = cptr[k, c]
+    table[B_RI, k] = radius[ci[k]]
+    table[B_RJ, k] = radius[cj[k]]
 
 
 @jit(inline="always")
@@ -323,35 +348,47 @@ def contact_geometry(pos, rot, cptr, k, i, j):
 @jit
 def compute_forces(
     pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, posref, cells,
-    counts, clock, skin, mdata, rebuild,
+    counts, clock, skin, mdata, rebuild, table,
 ):
     """Forces and torques at the current positions; opens and closes contacts (the 2D
-    kernel's signature: ``clock`` is unused here)."""
+    kernel's signature, ``clock`` unused here, and the contact ``table``: :func:`body_table`)."""
+    body_table(table, radius, ci, cj, cptr, counts)
+    return forces(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj,
+                  posref, cells, counts, skin, mdata, rebuild, table)
+
+
+@jit
+def forces(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, posref,
+           cells, counts, skin, mdata, rebuild, table):
+    """:func:`compute_forces` on a filled contact ``table``, kept up to date."""
     if rebuild:
         npairs = build_pairs3(pos, radius, skin, gcont, gn, ci, cj, nli, nlj, posref, cells)
         if npairs < 0:
             return PAIRS_FULL
         counts[N_PAIRS] = npairs
+    formed = counts[N_CONTACTS]
     status = form_contacts(pos, rot, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata)
     if status != OK:
         return status
+    for k in range(formed, counts[N_CONTACTS]):
+        set_table(table, radius, ci, cj, cptr, k)
     frc[:, :] = 0.0
     trq[:, :] = 0.0
     # <generated:contact_pass>
     contact_pass = contact_forces_plain
     # </generated:contact_pass>
     return contact_pass(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn,
-                        nli, nlj, counts, mdata)
+                        nli, nlj, counts, mdata, table)
 
 
 @jit
 def contact_forces_plain(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn,
-                         nli, nlj, counts, mdata):
+                         nli, nlj, counts, mdata, table):
     """Every contact's full ``force`` in one loop, summed onto the grains (scratch unused)."""
     # Descending rows: removing a contact moves the last one, already done, into its row.
     for k in range(counts[N_CONTACTS] - 1, -1, -1):
         status = full_law(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata,
-                          k)
+                          table, k)
         if status != OK:
             return status
     return OK
@@ -359,7 +396,7 @@ def contact_forces_plain(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstat
 
 @jit
 def contact_forces_steady(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn,
-                          nli, nlj, counts, mdata):
+                          nli, nlj, counts, mdata, table):
     """Every contact's force and torques, summed onto the grains, as the 2D kernel's
     ``contact_forces``: per block of contacts their geometry into the flat view of ``cgeom``
     (gathers), the laws' steady forces into that of ``csteady`` (:func:`steady_forces`,
@@ -371,8 +408,8 @@ def contact_forces_steady(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, csta
     pending = np.int64(0)
     for start in range(0, n, BLOCK):
         stop = min(n, start + BLOCK)
-        present = gather(pos, rot, radius, ci, cj, cmodel, cptr, geom, start, stop)
-        steady_forces(mdata, cmodel, cstate, geom, steady, start, stop, present)
+        present = gather(pos, rot, ci, cj, cmodel, geom, start, stop)
+        steady_forces(mdata, cmodel, cstate, geom, table, steady, start, stop, present)
         for k in range(start, stop):
             b = k - start
             if steady[S_HANDLED * BLOCK + b] == 0.0:
@@ -388,7 +425,7 @@ def contact_forces_steady(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, csta
     # never still pending.
     for p in range(pending - 1, -1, -1):
         status = full_law(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata,
-                          cpend[p])
+                          table, cpend[p])
         if status != OK:
             return status
     return OK
@@ -405,9 +442,10 @@ def add_to_grains(frc, trq, i, j, f, m1, m2):
 
 
 @jit(inline="always")
-def full_law(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata, k):
+def full_law(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn, nli, nlj, counts, mdata, table, k):
     """Contact k's full ``force``, summed onto its grains; a spring cut stores the pointers
-    after it, a break removes the contact (the last one moves into row k) and lists its pair again."""
+    after it, a break removes the contact (the last one moves into row k) and lists its pair
+    again; the contact ``table`` follows both."""
     i = ci[k]
     j = cj[k]
     dist, nc, n1, n2, t1, t2 = contact_geometry(pos, rot, cptr, k, i, j)
@@ -417,6 +455,8 @@ def full_law(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn
     if broken:
         on_break(mdata, cmodel[k], cstate, k, i, j, radius[i], radius[j], vector(cptr, k, 0), vector(cptr, k, 3))
         remove_contact(k, ci, cj, cmodel, cptr, cstate, gcont, gn, counts)
+        if k < counts[N_CONTACTS]:
+            set_table(table, radius, ci, cj, cptr, k)
         return list_pair_again(i, j, nli, nlj, counts)
     if cut:
         qi = quaternion(rot, i)
@@ -425,6 +465,7 @@ def full_law(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, gcont, gn
         store(cptr, k, 3, rotated_back(qj, n2))
         store(cptr, k, 6, rotated_back(qi, t1))
         store(cptr, k, 9, rotated_back(qj, t2))
+        set_table(table, radius, ci, cj, cptr, k)
     add_to_grains(frc, trq, i, j, f, m1, m2)
     return OK
 
@@ -529,21 +570,23 @@ def kick(dt, velf, frcf, omegaf, trqf, inv_mass, inv_inertia):
 @jit
 def run_chunk(
     nsteps, dt, skin, pos, vel, frc, phi, rot, omega, trq, radius, inv_mass, inv_inertia,
-    ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, posref, cells, counts, clock, mdata,
+    ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, posref, cells, counts, clock, mdata, table,
 ):
     """Advance ``nsteps`` velocity-Verlet steps; returns (status, steps done). The 2D kernel's
-    signature (``phi`` unused); a status other than OK as there."""
+    signature (``phi`` unused) and the contact ``table`` (:func:`body_table`); a status other
+    than OK as there."""
     if nsteps <= 0:
         return OK, 0
     stale = 0.25 * skin * skin
     # Flat views: with constant strides LLVM vectorises the grain passes.
     grains = (pos.reshape(pos.size), vel.reshape(vel.size), frc.reshape(frc.size), rot.reshape(rot.size),
               omega.reshape(omega.size), trq.reshape(trq.size), inv_mass, inv_inertia, posref.reshape(posref.size))
+    body_table(table, radius, ci, cj, cptr, counts)
     _, far = kick_drift(dt, stale, *grains, False)
     for step in range(nsteps):
-        status = compute_forces(
+        status = forces(
             pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, gcont, gn, nli, nlj, posref,
-            cells, counts, clock, skin, mdata, far > 0,
+            cells, counts, skin, mdata, far > 0, table,
         )
         if status != OK:
             return status, step
