@@ -16,7 +16,8 @@ rotation omega dt, renormalised: :func:`grainsim.vectors3.step_quaternion`),
 forces, half kick; as in 2D, a step's last kick and the next step's first kick
 and drift are one pass (:func:`kick_drift`, on flat views of the arrays, in
 loops LLVM vectorises). The contact pass (:func:`contact_forces_steady`) is the 2D
-kernel's design: per block of contacts their geometry into a scratch, the
+kernel's design: per block of contacts their geometry into a scratch (what changes at every
+step; the pointers and radii the loop reads in place from the contact table, :func:`body_table`), the
 models' ``steady_force`` over the block (a loop LLVM vectorises), the sums onto
 the grains, and the full ``force`` for the contacts the steady pass left
 (spring cuts, breaks). A scene whose models have no 3D steady law gets
