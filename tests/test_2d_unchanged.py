@@ -18,8 +18,8 @@ again when the grain lanes' loops became ordinary jitted functions (no longer in
 the multi-threaded kernel's owners, clocks and zeroing were added (the serial kernel: the
 same operations in the same order), and again when the multi-threaded kernel's lanes came to
 be taken from a counter (the serial kernel: its import line and docstrings only); the run
-digests were kept: the serial kernel's numbers did not move (the last time checked on an AMD
-EPYC host, where the run tests skip: the same three digests by this file's functions).
+digests were kept: the serial kernel's numbers did not move (that last time checked on the AMD
+EPYC host, ``znver3``, which RUNS_CPUS now names).
 """
 
 import hashlib
