@@ -3,17 +3,16 @@
 import csv
 import json
 import os
-import sqlite3
 
 import pytest
 
-from sweep_helpers import CONFIGS, grainsim_command, write_sweep
+from sweep_helpers import write_sweep
 from grainsim import cli
 from grainsim.sweeps import driver
 from grainsim.sweeps.driver import MAX_LOST, CheckpointCarrier, LostRun, run_dir, run_sweep
 from grainsim.sweeps.export import export_csv
 from grainsim.sweeps.spec import load_sweep
-from grainsim.sweeps.store import Store, flatten, open_store
+from grainsim.sweeps.store import flatten, open_store
 
 
 class Handle:
