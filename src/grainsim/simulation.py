@@ -47,7 +47,7 @@ serial kernel. numba's ``workqueue`` layer gave 2.1x and 0.68x on two threads in
 SPIN_COUNT = 3000
 """How long an idle thread of the multi-threaded kernel spins before it sleeps (GNU OpenMP's
 ``GOMP_SPINCOUNT``, numba's OpenMP layer on Linux; about 0.2 ms on the Intel host by Intel's ~140
-cycles for Skylake's ``pause``, not measured, and less on the AMD host, whose ``pause`` is shorter), set with :data:`OMP_WAIT_POLICY` unless the environment sets
+cycles for Skylake's ``pause``, not measured; on the AMD host not known), set with :data:`OMP_WAIT_POLICY` unless the environment sets
 either. A step enters two parallel regions with less than that between them, so a thread
 that waits on free cores is caught spinning, while one that waits longer (between chunks,
 on a loaded machine) sleeps as with ``passive``. A sleeping thread costs each region its
