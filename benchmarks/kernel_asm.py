@@ -25,12 +25,16 @@ import re
 import sys
 import tempfile
 
-FUNCTIONS = ("run_chunk", "contact_forces", "steady_forces", "compute_forces", "elastic_energies")
+FUNCTIONS = ("run_chunk", "contact_forces", "contact_forces_steady", "steady_forces", "compute_forces", "forces",
+             "elastic_energies")
+"""Of both kernels (a function the scene's kernel does not have is left out: the 3D kernel has no
+``contact_forces``, the 2D one no ``contact_forces_steady``)."""
 
 SCENES = {
     "jkr": [],
     "sintered": ["sinter.beta=0.7"],
     "rough": ["sinter.beta=0.7", "contacts.models.rough.f=0.1"],
+    "jkr3d": ["collision.dimensions=3"],
 }
 
 NOISE = [
@@ -66,7 +70,9 @@ def fingerprints(overrides: list[str], dump: str | None, label: str) -> dict:
     sim.advance(2)
     out = {"kernel_source": hashlib.sha256(open(sim.kernel.__file__).read().encode()).hexdigest()[:16]}
     for name in FUNCTIONS:
-        dispatcher = getattr(sim.kernel, name)
+        dispatcher = getattr(sim.kernel, name, None)
+        if dispatcher is None:
+            continue
         text = "\n".join(normalised(asm) for asm in dispatcher.inspect_asm().values())
         out[name] = hashlib.sha256(text.encode()).hexdigest()[:16]
         if dump:

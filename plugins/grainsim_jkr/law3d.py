@@ -214,25 +214,41 @@ def steady_force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
     test folded into ``handled`` (no branch, loop or call: the kernel vectorises it), and
     handled = False for a break, a cut of any spring or a root not converged. The twist angle
     is the series of :func:`grainsim.pointers3.small_twist_angle` (atan2's to a few ulp):
-    past its range the contact is twisted past phi_c and declined anyway."""
+    past its range the contact is twisted past phi_c and declined anyway. The kernel runs its
+    two halves in two loops (:func:`steady_normal`, :func:`steady_springs`)."""
+    fn, y, normal = steady_normal(md, cs, k, ri, rj, dist)
+    f, m1, m2, springs = steady_springs(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2)
+    return combine(1.0, f, fn, nc), m1, m2, normal & springs, y
+
+
+@jit(inline="always")
+def steady_normal(md, cs, k, ri, rj, dist):
+    """The normal half of :func:`steady_force`: (fn, y, handled), the normal force, the new root
+    and whether the contact neither breaks nor has a root not converged."""
     delta = ri + rj - dist
     d = delta * cs[INV_D0, k]
     y0 = cs[Y, k]
     y1, _ = newton_step(d, y0)
     y2, _ = newton_step(d, y1)
     y, converged = newton_step(d, y2)
-    xi = scale(cs[RSTAR, k], add(n1, n2))
-    v, zeta = sliding_displacement(ri, rj, nc, n1, n2)
-    phi, s, c, small = small_twist_angle(nc, t1, t2)
     handled = (
         (delta >= -cs[DC, k]) & converged
         & (y0 > Y_CRIT * (1.0 + 1e-9)) & (y1 >= Y_CRIT) & (y2 >= Y_CRIT) & (y >= Y_CRIT)
-        & (norm(xi) <= md[0][P_XI_C]) & (norm(zeta) <= cs[UTC, k]) & small & (abs(phi) <= PHI_C)
     )
     y3 = y * y * y
-    fn = 4.0 * cs[FC, k] * (y3 * y3 - y3)
+    return 4.0 * cs[FC, k] * (y3 * y3 - y3), y, handled
+
+
+@jit(inline="always")
+def steady_springs(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
+    """The springs' half of :func:`steady_force`: (f, m1, m2, handled), f without the normal
+    force, handled when no spring is past its critical value."""
+    xi = scale(cs[RSTAR, k], add(n1, n2))
+    v, zeta = sliding_displacement(ri, rj, nc, n1, n2)
+    phi, s, c, small = small_twist_angle(nc, t1, t2)
+    handled = (norm(xi) <= md[0][P_XI_C]) & (norm(zeta) <= cs[UTC, k]) & small & (abs(phi) <= PHI_C)
     f, m1, m2 = spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, (phi, s, c))
-    return combine(1.0, f, fn, nc), m1, m2, handled, y
+    return f, m1, m2, handled
 
 
 @jit

@@ -40,7 +40,7 @@ from grainsim.kernel.status import CONTACTS_FULL, GRAIN_CONTACTS_FULL, NON_FINIT
 from grainsim.kernel.template import MINORITY, list_pair_again, model_columns, remove_contact
 from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, STEADY_ROWS
 from grainsim.vectors3 import (
-    dot, norm, perpendicular, rotated, rotated_back, scale, small_turn, step_quaternion, turned,
+    combine, dot, norm, perpendicular, rotated, rotated_back, scale, small_turn, step_quaternion, turned,
 )
 
 # <generated:imports>
@@ -51,9 +51,11 @@ NO_TAG = np.int64(0)
 
 # Rows of the steady pass's scratch, in the flat views of the state's cgeom and csteady (sized for
 # the 2D kernel's rows; grainsim.state): a block's gathered inputs (the centres' offset, both
-# quaternions), then its steady results.
+# quaternions), what a split steady law's normal loop leaves for its springs' loop (the distance,
+# the unit normal, the normal force: put_normal), then its steady results.
 G_D, G_QI, G_QJ = 0, 3, 7
-G_ROWS = 11
+G_DIST, G_NC, G_FN = 11, 12, 15
+G_ROWS = 16
 # Rows of a chunk's contact table (body_table): what the steady loops read in place, contiguous
 # by contact, instead of copying it into the block: the body-frame pointers and the radii.
 B_PTR, B_RI, B_RJ = 0, 12, 13
@@ -115,6 +117,19 @@ def column(geom, table, k, b):
     inputs in column b of the flat ``geom`` (:func:`gather`) and column k of the contact ``table``:
     :func:`contact_geometry`'s operations, so its bits, computed in the vectorised loop."""
     dist, nc = direction(rows(geom, G_D, b))
+    return with_pointers(geom, table, k, b, dist, nc)
+
+
+@jit(inline="always")
+def normal_column(geom, table, k, b):
+    """:func:`column` after a normal loop, which left the distance and the normal in ``geom``
+    (:func:`put_normal`)."""
+    return with_pointers(geom, table, k, b, geom[G_DIST * BLOCK + b], rows(geom, G_NC, b))
+
+
+@jit(inline="always")
+def with_pointers(geom, table, k, b, dist, nc):
+    """:func:`column`'s tuple from dist and nc: the pointers turned by the gathered quaternions."""
     qi = (geom[G_QI * BLOCK + b], geom[(G_QI + 1) * BLOCK + b], geom[(G_QI + 2) * BLOCK + b],
           geom[(G_QI + 3) * BLOCK + b])
     qj = (geom[G_QJ * BLOCK + b], geom[(G_QJ + 1) * BLOCK + b], geom[(G_QJ + 2) * BLOCK + b],
@@ -190,6 +205,29 @@ def put_steady(steady, b, f, m1, m2, handled, value):
     put(steady, S_M2, b, m2)
     steady[S_HANDLED * BLOCK + b] = 1.0 if handled else 0.0
     steady[S_VALUE * BLOCK + b] = value
+
+
+@jit(inline="always")
+def put_normal(geom, steady, b, dist, nc, fn, value, handled):
+    """A split steady law's normal half (``steady_normal``) into column b: the distance and the
+    normal for the springs' loop (:func:`normal_column`), the normal force, the slot's value and
+    handled."""
+    geom[G_DIST * BLOCK + b] = dist
+    put(geom, G_NC, b, nc)
+    geom[G_FN * BLOCK + b] = fn
+    steady[S_HANDLED * BLOCK + b] = 1.0 if handled else 0.0
+    steady[S_VALUE * BLOCK + b] = value
+
+
+@jit(inline="always")
+def put_springs(geom, steady, b, nc, f, m1, m2, handled):
+    """A split steady law's springs' half (``steady_springs``) into column b: the force with the
+    normal loop's normal force (``combine(1.0, f, fn, nc)``, as the whole law adds it), the torques,
+    handled when both halves handled the contact."""
+    put(steady, S_F, b, combine(1.0, f, geom[G_FN * BLOCK + b], nc))
+    put(steady, S_M1, b, m1)
+    put(steady, S_M2, b, m2)
+    steady[S_HANDLED * BLOCK + b] = 1.0 if handled & (steady[S_HANDLED * BLOCK + b] != 0.0) else 0.0
 
 
 @jit
