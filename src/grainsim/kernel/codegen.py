@@ -163,9 +163,15 @@ def _steady_loops3(models) -> list[str]:
                 f"fn, value, handled = steady_normal_{i}(mdata[{i}], cstate, k, table[B_RI, k], table[B_RJ, k], dist)",
                 "put_normal(geom, steady, b, dist, nc, fn, value, handled)",
             ], [
-                "ri, rj, dist, nc, n1, n2, t1, t2 = normal_column(geom, table, k, b)",
-                f"f, m1, m2, handled = steady_springs_{i}(mdata[{i}], cstate, k, ri, rj, dist, nc, n1, n2, t1, t2)",
-                "put_springs(geom, steady, b, nc, f, m1, m2, handled)",
+                "dist, nc = normal_at(geom, b)",
+                "t1, t2 = pointer_pair(geom, table, k, b, B_PTR + 6)",
+                f"f, m1, m2, handled = steady_twisting_{i}(mdata[{i}], cstate, k, dist, nc, t1, t2)",
+                "put_twisting(geom, steady, b, f, m1, m2, handled)",
+            ], [
+                "dist, nc = normal_at(geom, b)",
+                "n1, n2 = pointer_pair(geom, table, k, b, B_PTR)",
+                f"f, m1, m2, handled = steady_bending_{i}(mdata[{i}], cstate, k, table[B_RI, k], table[B_RJ, k], dist, nc, n1, n2)",
+                "put_bending(geom, steady, b, nc, f, m1, m2, handled)",
             ]]
         else:
             bodies = [[
