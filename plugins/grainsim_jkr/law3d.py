@@ -142,19 +142,12 @@ def spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, twist):
     """(f, m1, m2): the force on grain i and the torques of the rolling, sliding and twisting
     springs, minus the gradient of their energy (module docstring); v, zeta and twist are
     these pointers' (:func:`displacements`)."""
-    f, m1, m2 = bending_forces(cs, k, ri, rj, dist, nc, n1, n2, v, zeta)
-    ft, mt1, mt2 = twisting_force(cs[KTW, k], dist, nc, t1, t2, twist)
-    return add(f, ft), add(m1, mt1), add(m2, mt2)
-
-
-@jit(inline="always")
-def bending_forces(cs, k, ri, rj, dist, nc, n1, n2, v, zeta):
-    """(f, m1, m2) of the rolling and sliding springs (:func:`spring_forces`)."""
     rstar = cs[RSTAR, k]
     kr = cs[KR, k] * rstar * rstar
     roll = scale(kr, cross(n1, n2))
     f, m1, m2 = sliding_force(cs[KT, k], ri, rj, dist, nc, n1, n2, v, zeta)
-    return f, sub(m1, roll), add(m2, roll)
+    ft, mt1, mt2 = twisting_force(cs[KTW, k], dist, nc, t1, t2, twist)
+    return add(f, ft), add(sub(m1, roll), mt1), add(add(m2, roll), mt2)
 
 
 @jit
@@ -221,50 +214,25 @@ def steady_force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
     test folded into ``handled`` (no branch, loop or call: the kernel vectorises it), and
     handled = False for a break, a cut of any spring or a root not converged. The twist angle
     is the series of :func:`grainsim.pointers3.small_twist_angle` (atan2's to a few ulp):
-    past its range the contact is twisted past phi_c and declined anyway. The kernel runs its
-    three parts in loops of their own (:func:`steady_normal`, :func:`steady_twisting`,
-    :func:`steady_bending`)."""
-    fn, y, normal = steady_normal(md, cs, k, ri, rj, dist)
-    ft, mt1, mt2, twisting = steady_twisting(md, cs, k, dist, nc, t1, t2)
-    f, m1, m2, bending = steady_bending(md, cs, k, ri, rj, dist, nc, n1, n2)
-    return (combine(1.0, add(f, ft), fn, nc), add(m1, mt1), add(m2, mt2), normal & twisting & bending, y)
-
-
-@jit(inline="always")
-def steady_normal(md, cs, k, ri, rj, dist):
-    """The normal part of :func:`steady_force`: (fn, y, handled), the normal force, the new root
-    and whether the contact neither breaks nor has a root not converged."""
+    past its range the contact is twisted past phi_c and declined anyway."""
     delta = ri + rj - dist
     d = delta * cs[INV_D0, k]
     y0 = cs[Y, k]
     y1, _ = newton_step(d, y0)
     y2, _ = newton_step(d, y1)
     y, converged = newton_step(d, y2)
+    xi = scale(cs[RSTAR, k], add(n1, n2))
+    v, zeta = sliding_displacement(ri, rj, nc, n1, n2)
+    phi, s, c, small = small_twist_angle(nc, t1, t2)
     handled = (
         (delta >= -cs[DC, k]) & converged
         & (y0 > Y_CRIT * (1.0 + 1e-9)) & (y1 >= Y_CRIT) & (y2 >= Y_CRIT) & (y >= Y_CRIT)
+        & (norm(xi) <= md[0][P_XI_C]) & (norm(zeta) <= cs[UTC, k]) & small & (abs(phi) <= PHI_C)
     )
     y3 = y * y * y
-    return 4.0 * cs[FC, k] * (y3 * y3 - y3), y, handled
-
-
-@jit(inline="always")
-def steady_twisting(md, cs, k, dist, nc, t1, t2):
-    """The twisting spring's part of :func:`steady_force`: (f, m1, m2, handled), handled when the
-    twist is below phi_c."""
-    phi, s, c, small = small_twist_angle(nc, t1, t2)
-    f, m1, m2 = twisting_force(cs[KTW, k], dist, nc, t1, t2, (phi, s, c))
-    return f, m1, m2, small & (abs(phi) <= PHI_C)
-
-
-@jit(inline="always")
-def steady_bending(md, cs, k, ri, rj, dist, nc, n1, n2):
-    """The rolling and sliding springs' part of :func:`steady_force`: (f, m1, m2, handled),
-    handled when neither is past its critical value."""
-    xi = scale(cs[RSTAR, k], add(n1, n2))
-    v, zeta = sliding_displacement(ri, rj, nc, n1, n2)
-    f, m1, m2 = bending_forces(cs, k, ri, rj, dist, nc, n1, n2, v, zeta)
-    return f, m1, m2, (norm(xi) <= md[0][P_XI_C]) & (norm(zeta) <= cs[UTC, k])
+    fn = 4.0 * cs[FC, k] * (y3 * y3 - y3)
+    f, m1, m2 = spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, (phi, s, c))
+    return combine(1.0, f, fn, nc), m1, m2, handled, y
 
 
 @jit

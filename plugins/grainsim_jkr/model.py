@@ -262,8 +262,7 @@ def unsupported_3d(params: JKRParams) -> list[str]:
 
 
 THREE_D = Law3D(
-    functions={role: f"grainsim_jkr.law3d:{role}" for role in (
-        "init", "force", "steady_force", "steady_normal", "steady_twisting", "steady_bending", "energy")},
+    functions={role: f"grainsim_jkr.law3d:{role}" for role in ("init", "force", "steady_force", "energy")},
     slots=SLOTS[: law.RSTAR + 1] + ("k_twist",),
     steady_slot=SLOTS[law.Y],
     ledger=(LedgerEntry("twisting_friction", doc="energy dissipated by cutting the twisting spring (3D)"),),

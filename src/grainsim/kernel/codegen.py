@@ -148,56 +148,35 @@ def _steady_loops(models) -> list[str]:
 
 def _steady_loops3(models) -> list[str]:
     """The 3D kernel's steady loops (grainsim.kernel.template3d.steady_forces): one per model with
-    a 3D ``steady_force``, over the whole block, or two for a model that splits it into
-    ``steady_normal`` and ``steady_springs`` (each loop then fits the processor's registers); when
-    the scene has several models, skipped for a block without the model's contacts, over their
-    columns only when they are a minority, else masked by the model."""
+    a 3D ``steady_force``, over the whole block; when the scene has several models, skipped for a
+    block without the model's contacts, over their columns only when they are a minority, else
+    masked by the model."""
     lines = []
     several = len(models) > 1
     for i, model in enumerate(models):
         if not model.has("steady_force"):
             continue
-        if model.has("steady_normal"):
-            bodies = [[
-                "dist, nc = direction(rows(geom, G_D, b))",
-                f"fn, value, handled = steady_normal_{i}(mdata[{i}], cstate, k, table[B_RI, k], table[B_RJ, k], dist)",
-                "put_normal(geom, steady, b, dist, nc, fn, value, handled)",
-            ], [
-                "dist, nc = normal_at(geom, b)",
-                "t1, t2 = pointer_pair(geom, table, k, b, B_PTR + 6)",
-                f"f, m1, m2, handled = steady_twisting_{i}(mdata[{i}], cstate, k, dist, nc, t1, t2)",
-                "put_twisting(geom, steady, b, f, m1, m2, handled)",
-            ], [
-                "dist, nc = normal_at(geom, b)",
-                "n1, n2 = pointer_pair(geom, table, k, b, B_PTR)",
-                f"f, m1, m2, handled = steady_bending_{i}(mdata[{i}], cstate, k, table[B_RI, k], table[B_RJ, k], dist, nc, n1, n2)",
-                "put_bending(geom, steady, b, nc, f, m1, m2, handled)",
-            ]]
-        else:
-            bodies = [[
-                "ri, rj, dist, nc, n1, n2, t1, t2 = column(geom, table, k, b)",
-                f"f, m1, m2, handled, value = steady_force_{i}(mdata[{i}], cstate, k, ri, rj, dist, nc, n1, n2, t1, t2)",
-                "put_steady(steady, b, f, m1, m2, handled, value)",
-            ]]
+        body = [
+            "ri, rj, dist, nc, n1, n2, t1, t2 = column(geom, table, k, b)",
+            f"f, m1, m2, handled, value = steady_force_{i}(mdata[{i}], cstate, k, ri, rj, dist, nc, n1, n2, t1, t2)",
+            "put_steady(steady, b, f, m1, m2, handled, value)",
+        ]
         # k unsigned, as in 2D: a signed index gets numba's wraparound, which LLVM cannot vectorise.
         loop = ["for b in range(stop - start):", "    k = np.uint64(start + b)"]
         if not several:
-            for body in bodies:
-                lines += loop + _indented(body, 1)
+            lines += loop + _indented(body, 1)
             continue
         # As in 2D, a model with few of the block's contacts loops over their columns only
         # (the JKR contacts among a sintered aggregate's necks), else masked over the block.
-        few, masked = [], []
-        for body in bodies:
-            few += ["    for c in range(few):", "        b = columns[c]", "        k = np.uint64(start + b)",
-                    *_indented(body, 2)]
-            masked += _indented(loop + [f"    if cmodel[k] == {i}:"] + _indented(body, 2), 1)
         lines += [f"if present & {1 << i}:"] + _indented([
             f"few = model_columns(cmodel, start, stop, {i}, columns, steady, False)",
             "if few * MINORITY < stop - start:",
-            *few,
+            "    for c in range(few):",
+            "        b = columns[c]",
+            "        k = np.uint64(start + b)",
+            *_indented(body, 2),
             "else:",
-            *masked,
+            *_indented(loop + [f"    if cmodel[k] == {i}:"] + _indented(body, 2), 1),
         ], 1)
     if several:
         lines.insert(0, "columns = steady[S_ROWS * BLOCK : (S_ROWS + 1) * BLOCK].view(np.int64)")

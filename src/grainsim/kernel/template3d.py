@@ -40,7 +40,7 @@ from grainsim.kernel.status import CONTACTS_FULL, GRAIN_CONTACTS_FULL, NON_FINIT
 from grainsim.kernel.template import MINORITY, list_pair_again, model_columns, remove_contact
 from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, STEADY_ROWS
 from grainsim.vectors3 import (
-    combine, dot, norm, perpendicular, rotated, rotated_back, scale, small_turn, step_quaternion, turned,
+    dot, norm, perpendicular, rotated, rotated_back, scale, small_turn, step_quaternion, turned,
 )
 
 # <generated:imports>
@@ -51,11 +51,9 @@ NO_TAG = np.int64(0)
 
 # Rows of the steady pass's scratch, in the flat views of the state's cgeom and csteady (sized for
 # the 2D kernel's rows; grainsim.state): a block's gathered inputs (the centres' offset, both
-# quaternions), what a split steady law's normal loop leaves for its springs' loop (the distance,
-# the unit normal, the normal force: put_normal), then its steady results.
+# quaternions), then its steady results.
 G_D, G_QI, G_QJ = 0, 3, 7
-G_DIST, G_NC, G_FN, G_FT, G_MT1, G_MT2 = 11, 12, 15, 16, 19, 22
-G_ROWS = 25
+G_ROWS = 11
 # Rows of a chunk's contact table (body_table): what the steady loops read in place, contiguous
 # by contact, instead of copying it into the block: the body-frame pointers and the radii.
 B_PTR, B_RI, B_RJ = 0, 12, 13
@@ -117,39 +115,13 @@ def column(geom, table, k, b):
     inputs in column b of the flat ``geom`` (:func:`gather`) and column k of the contact ``table``:
     :func:`contact_geometry`'s operations, so its bits, computed in the vectorised loop."""
     dist, nc = direction(rows(geom, G_D, b))
-    return with_pointers(geom, table, k, b, dist, nc)
-
-
-@jit(inline="always")
-def normal_at(geom, b):
-    """(dist, nc) that a normal loop left in column b of ``geom`` (:func:`put_normal`)."""
-    return geom[G_DIST * BLOCK + b], rows(geom, G_NC, b)
-
-
-@jit(inline="always")
-def quaternions_at(geom, b):
-    """(qi, qj) of column b of ``geom`` (:func:`gather`)."""
     qi = (geom[G_QI * BLOCK + b], geom[(G_QI + 1) * BLOCK + b], geom[(G_QI + 2) * BLOCK + b],
           geom[(G_QI + 3) * BLOCK + b])
     qj = (geom[G_QJ * BLOCK + b], geom[(G_QJ + 1) * BLOCK + b], geom[(G_QJ + 2) * BLOCK + b],
           geom[(G_QJ + 3) * BLOCK + b])
-    return qi, qj
-
-
-@jit(inline="always")
-def pointer_pair(geom, table, k, b, row):
-    """Contact k's body-frame pointers at ``row`` (n1 and n2: B_PTR; t1 and t2: B_PTR + 6) of the
-    ``table``, turned by the gathered quaternions of column b."""
-    qi, qj = quaternions_at(geom, b)
-    return rotated(qi, table_rows(table, row, k)), rotated(qj, table_rows(table, row + 3, k))
-
-
-@jit(inline="always")
-def with_pointers(geom, table, k, b, dist, nc):
-    """:func:`column`'s tuple from dist and nc: the pointers turned by the gathered quaternions."""
-    n1, n2 = pointer_pair(geom, table, k, b, B_PTR)
-    t1, t2 = pointer_pair(geom, table, k, b, B_PTR + 6)
-    return table[B_RI, k], table[B_RJ, k], dist, nc, n1, n2, t1, t2
+    return (table[B_RI, k], table[B_RJ, k], dist, nc, rotated(qi, table_rows(table, B_PTR, k)),
+            rotated(qj, table_rows(table, B_PTR + 3, k)), rotated(qi, table_rows(table, B_PTR + 6, k)),
+            rotated(qj, table_rows(table, B_PTR + 9, k)))
 
 
 @jit(inline="always")
@@ -218,43 +190,6 @@ def put_steady(steady, b, f, m1, m2, handled, value):
     put(steady, S_M2, b, m2)
     steady[S_HANDLED * BLOCK + b] = 1.0 if handled else 0.0
     steady[S_VALUE * BLOCK + b] = value
-
-
-@jit(inline="always")
-def put_normal(geom, steady, b, dist, nc, fn, value, handled):
-    """A split steady law's normal half (``steady_normal``) into column b: the distance and the
-    normal for the later loops (:func:`normal_at`), the normal force, the slot's value and
-    handled."""
-    geom[G_DIST * BLOCK + b] = dist
-    put(geom, G_NC, b, nc)
-    geom[G_FN * BLOCK + b] = fn
-    steady[S_HANDLED * BLOCK + b] = 1.0 if handled else 0.0
-    steady[S_VALUE * BLOCK + b] = value
-
-
-@jit(inline="always")
-def put_twisting(geom, steady, b, f, m1, m2, handled):
-    """A split steady law's twisting part (``steady_twisting``) into column b, for the bending
-    loop (:func:`put_bending`)."""
-    put(geom, G_FT, b, f)
-    put(geom, G_MT1, b, m1)
-    put(geom, G_MT2, b, m2)
-    steady[S_HANDLED * BLOCK + b] = 1.0 if handled & (steady[S_HANDLED * BLOCK + b] != 0.0) else 0.0
-
-
-@jit(inline="always")
-def put_bending(geom, steady, b, nc, f, m1, m2, handled):
-    """A split steady law's rolling and sliding part (``steady_bending``) into column b, with the
-    normal and twisting loops' parts, summed as the whole law sums them: the force
-    ``combine(1.0, add(f, ft), fn, nc)``, the torques ``add(m1, mt1)``, ``add(m2, mt2)``;
-    handled when all three parts handled the contact."""
-    ft = rows(geom, G_FT, b)
-    put(steady, S_F, b, combine(1.0, (f[0] + ft[0], f[1] + ft[1], f[2] + ft[2]), geom[G_FN * BLOCK + b], nc))
-    mt1 = rows(geom, G_MT1, b)
-    put(steady, S_M1, b, (m1[0] + mt1[0], m1[1] + mt1[1], m1[2] + mt1[2]))
-    mt2 = rows(geom, G_MT2, b)
-    put(steady, S_M2, b, (m2[0] + mt2[0], m2[1] + mt2[1], m2[2] + mt2[2]))
-    steady[S_HANDLED * BLOCK + b] = 1.0 if handled & (steady[S_HANDLED * BLOCK + b] != 0.0) else 0.0
 
 
 @jit
