@@ -16,6 +16,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import choices  # noqa: E402
+import kernel_asm  # noqa: E402
 import phases  # noqa: E402
 
 
@@ -33,3 +34,18 @@ def test_choices_times_the_default():
     timed = choices.Timed(False, 16, [])
     timed.sample(10)
     assert timed.samples["contact_forces_us"][0] > 0 and timed.samples["full_step_us"][0] > 0
+
+
+def test_kernel_asm_finds_a_vectorised_loop_and_its_spills():
+    """``kernel_asm.py --loops`` on a made-up loop: a block that jumps back to its own label,
+    with a spill (a store to a stack slot), a reload and a division; the scalar loop after it
+    has too few vector instructions to count."""
+    body = ["\tvmulpd\t%ymm1, %ymm2, %ymm3 # a comment"] * (kernel_asm.VECTOR_LOOP - 3) + [
+        "\tvmovupd\t%ymm3, 64(%rsp)", "\tvmovupd\t96(%rsp), %ymm4", "\tvdivpd\t%ymm4, %ymm3, %ymm5",
+        "\taddq\t$4, %rcx", "\tcmpq\t%rcx, %r13", "\tjne\t.LBB3_7",
+    ]
+    scalar = [".LBB3_9:", "\tvmulsd\t%xmm1, %xmm2, %xmm3", "\tjne\t.LBB3_9"]
+    asm = "\n".join(["\t.p2align\t4", ".LBB3_7:", *body, *scalar])
+    (loop,) = kernel_asm.vector_loops(asm, None)
+    assert loop == {"instructions": len(body), "vector": kernel_asm.VECTOR_LOOP, "stack_loads": 1, "stack_stores": 1,
+                    "div_sqrt": 1}
