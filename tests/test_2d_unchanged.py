@@ -17,9 +17,10 @@ with many contacts due a rolling cut came to run ``steady_force`` alone (``ROLLI
 again when the grain lanes' loops became ordinary jitted functions (no longer inlined) and
 the multi-threaded kernel's owners, clocks and zeroing were added (the serial kernel: the
 same operations in the same order), and again when the multi-threaded kernel's lanes came to
-be taken from a counter (the serial kernel: its import line and docstrings only); the run
-digests were kept: the serial kernel's numbers did not move (that last time checked on the AMD
-EPYC host, ``znver3``, which RUNS_CPUS now names).
+be taken from a counter (the serial kernel: its import line and docstrings only), and again
+when the steady pass came to index contacts unsigned and the sums to test ``handled`` once (the
+same operations in the same order); the run digests were kept: the serial kernel's numbers did
+not move (checked on the AMD EPYC host, ``znver3``, which RUNS_CPUS names).
 """
 
 import hashlib
@@ -42,7 +43,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "532b27da7532ec0cae53b256caa0baa3", "collision": "98c5dedd78171b5707ec24acdc5d7c52"}
+KERNELS = {"pair": "3a333d88ff030458db2930281717ca53", "collision": "bc7aaf8b81e592a6d2c183e72068cb27"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

@@ -419,10 +419,10 @@ def contact_forces(
         stop = min(n, start + block)
         steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady, start, stop, mdata)
         tick(clock, P_STEADY)
-        for k in range(start, stop):
-            b = k - start
-            settle(rot, ci, cj, cmodel, cptr, cstate, csteady, k, b)
-            pending = steady_sum(frc, trq, ci, cj, cmodel, cpend, cgeom, csteady, k, b, pending, clock, mdata)
+        for b in range(stop - start):
+            k = np.uint64(start + b)
+            pending = steady_sum(rot, frc, trq, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, k, b, pending,
+                                 clock, mdata)
         tick(clock, P_SUMS)
     return full_laws(
         pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, gcont, gn, nli, nlj, counts, clock, mdata,
@@ -636,13 +636,14 @@ def steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady,
     """Contacts start..stop-1: their geometry into ``cgeom`` (gathers from the grain
     arrays), their steady forces into ``csteady``."""
     present = np.int64(0)
-    for k in range(start, stop):
-        # Unsigned grain indices: numba then emits no negative-index
-        # wraparound per access (measured: -7 % per contact).
+    for b in range(stop - start):
+        # Unsigned contact and grain indices: numba then emits no negative-index
+        # wraparound per access (measured: -7 % per contact for the grains' on the Intel
+        # host; the contacts' a further 0.92x of the contact pass on the AMD one).
+        k = np.uint64(start + b)
         gi = np.uint64(ci[k])
         gj = np.uint64(cj[k])
         dist, ncx, ncy, n1x, n1y, n2x, n2y = contact_geometry(pos, rot, cptr, k, gi, gj)
-        b = k - start
         cgeom[G_DIST, b] = dist
         cgeom[G_NCX, b] = ncx
         cgeom[G_NCY, b] = ncy
@@ -671,14 +672,20 @@ def settle(rot, ci, cj, cmodel, cptr, cstate, csteady, k, b):
 
 
 @jit(inline="always")
-def steady_sum(frc, trq, ci, cj, cmodel, cpend, cgeom, csteady, k, b, pending, clock, mdata):
-    """Contact k (column b of its block): its steady force and torques onto its grains and
-    the energy its spring cut dissipated into the books, or, when the steady pass left it,
-    its row into ``cpend``. Returns the new number of pending contacts."""
+def steady_sum(rot, frc, trq, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, k, b, pending, clock, mdata):
+    """Contact k (column b of its block): when the steady pass handled it, :func:`settle`, its
+    steady force and torques onto its grains and the energy its spring cut dissipated into the
+    books; else its row into ``cpend``. Returns the new number of pending contacts.
+
+    ``handled`` is read and tested once, before any store: with ``settle`` called apart
+    before this, LLVM loaded and tested it again after settle's stores (which it cannot
+    tell from ``csteady``'s), and kept more of the arrays on the stack (measured on the AMD
+    host: 0.93x of the contact pass, with the same stores in the same order)."""
     handled = csteady[HANDLED, b]
     if handled == 0.0:
         cpend[pending] = k
         return pending + 1
+    settle(rot, ci, cj, cmodel, cptr, cstate, csteady, k, b)
     if handled == CUT:
         steady_book(mdata, cmodel[k], csteady[S_LOSS, b])
         count(clock, C_STEADY_CUTS, 1)
