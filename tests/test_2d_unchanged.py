@@ -18,9 +18,10 @@ again when the grain lanes' loops became ordinary jitted functions (no longer in
 the multi-threaded kernel's owners, clocks and zeroing were added (the serial kernel: the
 same operations in the same order), and again when the multi-threaded kernel's lanes came to
 be taken from a counter (the serial kernel: its import line and docstrings only), and again
-when the steady pass came to index contacts unsigned and the sums to test ``handled`` once (the
-same operations in the same order); the run digests were kept: the serial kernel's numbers did
-not move (checked on the AMD EPYC host, ``znver3``, which RUNS_CPUS names).
+when the steady pass came to index contacts unsigned and to take the distances in a loop of
+their own, and the sums to test ``handled`` once (the same operations in the same order); the
+run digests were kept: the serial kernel's numbers did not move (checked on the AMD EPYC host,
+``znver3``, which RUNS_CPUS names).
 """
 
 import hashlib
@@ -43,7 +44,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "3a333d88ff030458db2930281717ca53", "collision": "bc7aaf8b81e592a6d2c183e72068cb27"}
+KERNELS = {"pair": "d511f58ead333f4fd012861937b9b4b1", "collision": "f636ef2248c96243e45d35baa9a6d526"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

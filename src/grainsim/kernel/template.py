@@ -643,10 +643,9 @@ def steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady,
         k = np.uint64(start + b)
         gi = np.uint64(ci[k])
         gj = np.uint64(cj[k])
-        dist, ncx, ncy, n1x, n1y, n2x, n2y = contact_geometry(pos, rot, cptr, k, gi, gj)
-        cgeom[G_DIST, b] = dist
-        cgeom[G_NCX, b] = ncx
-        cgeom[G_NCY, b] = ncy
+        # The centre offset, made the unit vector nc by the loop below.
+        cgeom[G_NCX, b], cgeom[G_NCY, b] = centre_offset(pos, gi, gj)
+        n1x, n1y, n2x, n2y = world_pointers(rot, cptr, k, gi, gj)
         cgeom[G_N1X, b] = n1x
         cgeom[G_N1Y, b] = n1y
         cgeom[G_N2X, b] = n2x
@@ -654,6 +653,15 @@ def steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady,
         cgeom[G_RI, b] = radius[gi]
         cgeom[G_RJ, b] = radius[gj]
         present |= 1 << cmodel[k]
+    # The square root and the division in a loop of their own, over the flat view at constant
+    # row offsets, which LLVM vectorises (measured on the AMD host: 0.93x of this function
+    # against contact_geometry in the gather loop; the same operations, so the same bits).
+    geom = cgeom.reshape(cgeom.size)
+    for b in range(stop - start):
+        dist, ncx, ncy = distance(geom[G_NCX * FORCE_BLOCK + b], geom[G_NCY * FORCE_BLOCK + b])
+        geom[G_DIST * FORCE_BLOCK + b] = dist
+        geom[G_NCX * FORCE_BLOCK + b] = ncx
+        geom[G_NCY * FORCE_BLOCK + b] = ncy
     steady_forces(mdata, cmodel, cstate, cgeom, csteady, start, stop, present)
 
 
@@ -735,17 +743,31 @@ def full_laws(
 @jit
 def contact_geometry(pos, rot, cptr, k, gi, gj):
     """Centre distance, unit vector nc from grain j to i, and the world-frame pointers of contact k."""
-    dx = pos[gi, 0] - pos[gj, 0]
-    dy = pos[gi, 1] - pos[gj, 1]
+    dx, dy = centre_offset(pos, gi, gj)
+    return distance(dx, dy) + world_pointers(rot, cptr, k, gi, gj)
+
+
+@jit(inline="always")
+def centre_offset(pos, gi, gj):
+    """The vector from grain gj's centre to grain gi's."""
+    return pos[gi, 0] - pos[gj, 0], pos[gi, 1] - pos[gj, 1]
+
+
+@jit(inline="always")
+def distance(dx, dy):
+    """The length of (dx, dy) and the unit vector along it."""
     dist = math.sqrt(dx * dx + dy * dy)
     inv = 1.0 / dist
+    return dist, dx * inv, dy * inv
+
+
+@jit(inline="always")
+def world_pointers(rot, cptr, k, gi, gj):
+    """Contact k's pointers n1 (on grain gi) and n2 (on gj) in the world frame."""
     c1, s1 = rot[gi, 0], rot[gi, 1]
     c2, s2 = rot[gj, 0], rot[gj, 1]
     b1x, b1y, b2x, b2y = cptr[k, 0], cptr[k, 1], cptr[k, 2], cptr[k, 3]
-    return (
-        dist, dx * inv, dy * inv,
-        c1 * b1x - s1 * b1y, s1 * b1x + c1 * b1y, c2 * b2x - s2 * b2y, s2 * b2x + c2 * b2y,
-    )
+    return c1 * b1x - s1 * b1y, s1 * b1x + c1 * b1y, c2 * b2x - s2 * b2y, s2 * b2x + c2 * b2y
 
 
 @jit
