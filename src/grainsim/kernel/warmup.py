@@ -53,9 +53,10 @@ def compile_after_contacts(models, touch: int, material, radius: float) -> None:
     """Call, on a two-grain scene, the kernel functions a run reaches last when it compiles:
     the callees of the contact passes, the energy books, the grain passes.
 
-    The argument types are those the run passes (int64 contact numbers,
-    uint64 grain indices, float64 scalars, C-contiguous arrays), or the
-    run would find no cache entry for its signatures.
+    The argument types are those the run passes (int64 contact numbers, but
+    uint64 in ``store_pointers``, which the sums reach with the steady pass's
+    unsigned ones; uint64 grain indices, float64 scalars, C-contiguous arrays),
+    or the run would find no cache entry for its signatures.
     """
     scene = Scene(
         material=material, models=models, touch=touch, pos=np.array([[0.0, 0.0], [4.0 * radius, 0.0]]),
@@ -71,7 +72,7 @@ def compile_after_contacts(models, touch: int, material, radius: float) -> None:
     kernel.contact_geometry(s.pos, s.rot, s.cptr, k, g, g)
     kernel.add_to_grains(s.frc, s.trq, g, g, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
     kernel.turn_pointers(s.cptr, k, 0.0, 0.0)
-    kernel.store_pointers(s.rot, s.cptr, k, g, g, 1.0, 0.0, 1.0, 0.0)
+    kernel.store_pointers(s.rot, s.cptr, g, g, g, 1.0, 0.0, 1.0, 0.0)
     kernel.steady_book(mdata, k, 0.0)
     kernel.full_laws(s.pos, s.rot, s.frc, s.trq, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, s.gcont,
                      s.gn, s.nli, s.nlj, s.counts, s.clock, mdata, k)
