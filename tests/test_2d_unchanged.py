@@ -42,7 +42,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "cab9bf3410c170c1738d15c1cfcefc86", "collision": "1e88b8ea1d059b732cefb3bd39c7cdbd"}
+KERNELS = {"pair": "532b27da7532ec0cae53b256caa0baa3", "collision": "98c5dedd78171b5707ec24acdc5d7c52"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

@@ -564,23 +564,18 @@ def steady_lanes(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cgeom
     lanes = cgeom.shape[0]
     blocks = (n + FORCE_BLOCK - 1) // FORCE_BLOCK
     ahead = lwork.shape[0] - 1
-    workers = grain_lanes()
-    lwork[ahead] = workers
+    lwork[ahead] = 0
     # <generated:lane_params>
     # </generated:lane_params>
     # One worker per thread (grain_lanes: NUMBA_NUM_THREADS), each taking the next lane not
     # yet taken until none is left. numba's own schedule gives each thread a fixed contiguous
     # share of a prange's iterations, with or without parallel_chunksize (measured: OpenMP's
     # static schedule), so with more lanes than threads a thread held up made the region wait.
-    # Worker w starts with lane w: the same static schedule runs grain lane w on that thread,
-    # and the contacts of lane w are (by the table's order) those of grain lane w's grains,
-    # whose positions it just wrote and whose forces it integrates next. Taken from the
-    # counter, lane 0 went to the other thread in 68-81 % of steps (measured).
-    for worker in prange(workers):
+    for worker in prange(grain_lanes()):
         # <generated:lane_mdata>
         params = mdata
         # </generated:lane_mdata>
-        lane = np.int64(worker)  # the parfor index is unsigned: one type with take_next's
+        lane = take_next(lwork, ahead)
         while lane < lanes:
             since = stamp()
             first = lane_start(blocks, lanes, lane) * FORCE_BLOCK
