@@ -46,13 +46,19 @@ serial kernel. numba's ``workqueue`` layer gave 2.1x and 0.68x on two threads in
 
 SPIN_COUNT = 3000
 """How long an idle thread of the multi-threaded kernel spins before it sleeps (GNU OpenMP's
-``GOMP_SPINCOUNT``, numba's OpenMP layer on Linux; about 0.2 ms on the Intel host by Intel's ~140
-cycles for Skylake's ``pause``, not measured; on the AMD host not known), set with :data:`OMP_WAIT_POLICY` unless the environment sets
-either. A step enters two parallel regions with less than that between them, so a thread
-that waits on free cores is caught spinning, while one that waits longer (between chunks,
-on a loaded machine) sleeps as with ``passive``. A sleeping thread costs each region its
-wake-up: measured on free cores, two threads 1.65x the serial kernel with 3000, 1.01x with 0
-(``passive``), 0.60x with 30000 (one run, disturbed; docs/performance.md)."""
+``GOMP_SPINCOUNT``, numba's OpenMP layer on Linux), set with :data:`OMP_WAIT_POLICY` unless the
+environment sets either. Each spin is a poll and a ``pause``: about 0.2 ms for 3000 on the Intel
+host by Intel's ~140 cycles for Skylake's ``pause`` (not measured there); on the AMD EPYC (Zen 3)
+host a spin takes 24-30 ns, so 3000 spin 73-91 us and 0.2 ms is ~6600 (measured,
+``benchmarks/omp_wait.py``; docs/performance.md). A step enters two parallel regions with less
+than that between them (17-71 us there), so a thread that waits on free cores is caught
+spinning, while one that waits longer (between chunks, on a loaded machine) sleeps as with
+``passive``. A sleeping thread costs each region its wake-up: measured on free cores, on the Intel
+host two threads 1.65x the serial kernel with 3000, 1.01x with 0 (``passive``), 0.60x with 30000
+(one run, disturbed); on the AMD host a region entered 3-5 us after a shorter gap than the
+spin, 10-30 us after a longer one, and with other jobs on the cores spinning made entries
+slower (3000: ~200 us, 0: 15 us). The kernel's two-thread runs with other spin counts there
+were all disturbed, so 3000 stays (docs/performance.md)."""
 
 
 def omp_environment() -> None:
