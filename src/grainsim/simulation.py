@@ -57,8 +57,8 @@ spinning, while one that waits longer (between chunks, on a loaded machine) slee
 host two threads 1.65x the serial kernel with 3000, 1.01x with 0 (``passive``), 0.60x with 30000
 (one run, disturbed); on the AMD host a region entered 3-5 us after a shorter gap than the
 spin, 10-30 us after a longer one, and with other jobs on the cores spinning made entries
-slower (3000: ~200 us, 0: 15 us). The kernel's two-thread runs with other spin counts there
-were all disturbed, so 3000 stays (docs/performance.md)."""
+slower (3000: ~200 us, 0: 15 us); in turns in one quiet window there, two threads 1.39-1.63x
+the serial kernel with 3000 and 1.07-1.47x with 6600 (docs/performance.md)."""
 
 
 def omp_environment() -> None:
