@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 import grainsim
-from damage import checkpointed_run, rewrite_checkpoint
+from damage import checkpointed_run, read_members, rewrite_checkpoint
 from grainsim.api import resume
 from grainsim.errors import ResumeError
 
@@ -24,7 +24,7 @@ CONFIG = {
     "run": {"max_time": 475, "chunk_steps": 500},
     "observers": {"energy": {"interval": 1.5}, "fragments": {}, "outcome": {"stop": "never"}, "trajectory": {"interval": 6}},
 }
-TIMING = {"wall_seconds", "startup_seconds", "wall_seconds_by_phase", "trajectory_file", "snapshots_png",
+TIMING = {"wall_seconds", "cpu_seconds", "startup_seconds", "wall_seconds_by_phase", "trajectory_file", "snapshots_png",
           "resumed_from_tn"}
 """Keys of summary.json that say how a run went, not what it computed (the rest must be equal)."""
 
@@ -141,4 +141,38 @@ def test_a_run_names_the_code_of_each_of_its_lives(tmp_path, monkeypatch):
     assert lives() == ["unknown", "another build"]
     rewrite_checkpoint(path, header=lambda h: {**h, "run": {**h["run"], "source_fingerprints": "abc"}})
     with pytest.raises(ResumeError, match="source_fingerprints"):
+        resume(tmp_path / "run")
+
+
+def test_cpu_seconds_add_up_over_lives_and_are_unknown_after_a_life_that_did_not_count(tmp_path):
+    # What a campaign run costs is its CPU time: with more workers than cores its wall time
+    # is longer. A resumed run adds its lives' CPU times; a checkpoint of a version that kept
+    # none makes the total unknown (null), never a silent undercount.
+    path = checkpointed_run(tmp_path / "run")
+
+    def summary():
+        return json.loads((tmp_path / "run" / "summary.json").read_text())
+
+    first = summary()
+    assert 0.0 < first["cpu_seconds"]
+    resume(tmp_path / "run")
+    again = summary()
+    saved = read_members(path)[0]["run"]["cpu_seconds"]
+    assert 0.0 < saved <= first["cpu_seconds"]
+    assert again["cpu_seconds"] > saved, "the second life's CPU time is added to the first's"
+
+    def written_before_cpu_seconds(header):
+        del header["run"]["cpu_seconds"]
+        return header
+
+    rewrite_checkpoint(path, header=written_before_cpu_seconds)
+    resume(tmp_path / "run")
+    assert summary()["cpu_seconds"] is None
+
+    def negative(header):
+        header["run"]["cpu_seconds"] = -1.0
+        return header
+
+    rewrite_checkpoint(path, header=negative)
+    with pytest.raises(ResumeError, match="cpu_seconds"):
         resume(tmp_path / "run")

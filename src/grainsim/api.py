@@ -87,6 +87,7 @@ class Run:
 
     def __init__(self, config, out: Path | None, auto_threads: int | None = None):
         self.wall0 = time.perf_counter()
+        self.cpu0 = time.process_time()
         self.clock = PhaseClock()
         self.config = config
         self.out = out
@@ -102,6 +103,7 @@ class Run:
         self.total = max_steps(config, self.sim.dt, self.unit)
         self.stopped_by = "max_time"
         self.wall_before = 0.0  # wall time of the run's earlier lives (resumed runs)
+        self.cpu_before = 0.0  # their CPU time; None when a life before did not count it
         self.resumed_from_tn = None
         self.fingerprints = with_this_code([])  # the code of each of the run's lives
         self.startup = time.perf_counter() - self.wall0
@@ -186,6 +188,7 @@ class Run:
             initial_kinetic=self.sim.ledger.initial_kinetic,
             energy_scale=self.energy_scale,
             wall_seconds=self.wall_before + time.perf_counter() - self.wall0,
+            cpu_seconds=self._cpu_seconds(),
             phase_seconds=self.clock.seconds,
             observers={name: obs.state() for name, obs in zip(self.config.observers, self.observers)},
             source_fingerprints=self.fingerprints,
@@ -211,9 +214,17 @@ class Run:
                 raise ResumeError(f"{path}: the state of observer {name!r} cannot be restored: {exc}") from None
         self.energy_scale = record.energy_scale
         self.wall_before = record.wall_seconds
+        self.cpu_before = record.cpu_seconds
         self.clock.seconds = dict(record.phase_seconds)
         self.resumed_from_tn = self.sim.time / self.unit
         self.fingerprints = with_this_code(record.source_fingerprints)
+
+    def _cpu_seconds(self) -> float | None:
+        # A worker that shares its core with others takes longer than it computes: what a run
+        # costs is its CPU time (all its threads), which its wall time only bounds.
+        if self.cpu_before is None:
+            return None
+        return self.cpu_before + time.process_time() - self.cpu0
 
     def finish(self) -> Result:
         sim = self.sim
@@ -232,6 +243,7 @@ class Run:
             t = self.clock.add("final state file", t)
         summary["wall_seconds_by_phase"] = {"startup": self.startup, **self.clock.seconds}
         summary["wall_seconds"] = self.wall_before + time.perf_counter() - self.wall0
+        summary["cpu_seconds"] = self._cpu_seconds()
         if self.out is not None:
             write_json(self.out / "summary.json", summary)
         return Result(summary=summary, simulation=sim, config=self.config, out=self.out)

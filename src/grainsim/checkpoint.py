@@ -19,6 +19,8 @@ plain arrays, written with ``numpy.savez`` and read back with
 ``arrays``           member name -> ``{dtype, shape, sha256}`` of every array
 ``run``              ``reference_energy``, ``initial_kinetic``, ``energy_scale``,
                      ``wall_seconds``, ``phase_seconds``: the run's own numbers;
+                     ``cpu_seconds``: its CPU time so far (absent from checkpoints
+                     written before it was kept, or null: not known);
                      ``source_fingerprints``: the code of each of the run's lives so far
                      (:func:`grainsim.jit.source_fingerprint`; absent from checkpoints
                      written before it was kept, read as ``["unknown"]``)
@@ -84,6 +86,8 @@ class RunRecord:
     source_fingerprints: list = attrs.field(factory=list)
     """The code that computed the run so far, one :func:`grainsim.jit.source_fingerprint` per
     life of the run (a resumed run's lives may have run different code)."""
+    cpu_seconds: float | None = None
+    """CPU time of the run so far (all its threads), None when a life of it did not count it."""
 
 
 def _digest(array: np.ndarray) -> str:
@@ -142,7 +146,7 @@ def write(path: Path, record: RunRecord, config_digest: str) -> None:
             name: {"dtype": a.dtype.str, "shape": list(a.shape), "sha256": _digest(a)} for name, a in arrays.items()
         },
         "run": {**{k: float(getattr(record, k)) for k in RUN_NUMBERS}, "phase_seconds": dict(record.phase_seconds),
-                "source_fingerprints": list(record.source_fingerprints)},
+                "source_fingerprints": list(record.source_fingerprints), "cpu_seconds": record.cpu_seconds},
         "observers": observers,
     }
     with atomic_output(path) as stream:
@@ -263,6 +267,9 @@ def _record(path, header: dict, members: dict, sim) -> RunRecord:
         isinstance(phases, dict) and all(isinstance(v, float) for v in phases.values())
     ):
         raise _refuse(path, f"the run's numbers in the header are missing or not finite; expected {WHAT}")
+    cpu = run.get("cpu_seconds")
+    if not (cpu is None or (isinstance(cpu, float) and math.isfinite(cpu) and cpu >= 0.0)):
+        raise _refuse(path, f"the run's cpu_seconds in the header is not a finite number >= 0 or null; expected {WHAT}")
     fingerprints = run.get("source_fingerprints", ["unknown"])
     if not (isinstance(fingerprints, list) and all(isinstance(f, str) for f in fingerprints)):
         raise _refuse(path, f"the run's source_fingerprints in the header are not a list of strings; expected {WHAT}")
@@ -271,7 +278,7 @@ def _record(path, header: dict, members: dict, sim) -> RunRecord:
     except (ValueError, RecursionError) as exc:
         raise _refuse(path, str(exc)) from None
     return RunRecord(state=state, ledger=ledger, extras=extras, phase_seconds=phases, observers=observers,
-                     source_fingerprints=fingerprints, **numbers)
+                     source_fingerprints=fingerprints, cpu_seconds=cpu, **numbers)
 
 
 def _model_extras(path, members: dict, sim) -> list:

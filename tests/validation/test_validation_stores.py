@@ -110,3 +110,17 @@ def test_a_store_that_cannot_be_read_is_noted_not_fatal(tmp_path):
     campaigns, problems = find_campaigns(tmp_path / "validation")
     assert [c.name for c in campaigns] == ["bcca"]
     assert len(problems) == 1 and problems[0].startswith("broken: not read (") and "results.sqlite" in problems[0]
+
+
+def test_a_run_costs_its_cpu_time_where_its_summary_has_it(tmp_path):
+    # Four workers on two cores: a run's wall time (run_seconds, 100 s here) is up to twice
+    # what it computed; the compute section prices a run by its cpu_seconds when kept.
+    def summary_of(config):
+        summary = bcca_summary(config)
+        summary["cpu_seconds"] = {1: 40.0, 2: None}.get(config["seed"])
+        return summary
+
+    out = make_campaign(tmp_path / "validation", "bcca_cost", {"seed": [1, 2, 3], "sinter.beta": [0.7],
+                                                             "collision.velocity": [10.0]}, summary_of)
+    seconds = {e.seed: e.seconds for e in load_campaign(out).entries}
+    assert seconds == {1: 40.0, 2: 100.0, 3: 100.0}

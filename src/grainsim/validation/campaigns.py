@@ -79,7 +79,8 @@ class Entry:
     summary: dict | None
     """summary.json of a done run; None otherwise."""
     seconds: float | None
-    """``run_seconds``: wall time of the run in its worker."""
+    """What the run cost: its ``cpu_seconds`` where its summary has them, else ``run_seconds``
+    (its wall time in its worker, an upper bound when workers shared cores)."""
 
     @property
     def done(self) -> bool:
@@ -118,11 +119,12 @@ class Campaign:
 def _entry(campaign: str, row: dict, store_path: Path) -> Entry:
     config = json_column(store_path, row, "config")
     done = row["status"] == "done" and row["summary"] is not None
+    summary = json_column(store_path, row, "summary") if done else None
     return Entry(
         campaign=campaign, point_id=row["point_id"], idx=row["idx"] if row["idx"] is not None else -1,
         status=row["status"], params=json_column(store_path, row, "params"), config=config,
-        facts=row_facts(store_path, row, config), summary=json_column(store_path, row, "summary") if done else None,
-        seconds=row["run_seconds"],
+        facts=row_facts(store_path, row, config), summary=summary,
+        seconds=(summary or {}).get("cpu_seconds") or row["run_seconds"],
     )
 
 

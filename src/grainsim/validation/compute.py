@@ -1,7 +1,11 @@
 """The compute section: measured cost of the campaigns and what is left (issue 12, part 3).
 
-Costs come from ``run_seconds`` (a run's wall time in its worker; each worker
-is one single-threaded run, so a run costs its wall time in core-seconds).
+Costs come from a run's ``cpu_seconds`` (summary.json; the CPU time of all its
+lives), or for runs whose summary has none (written before it was kept, or resumed
+from such a checkpoint) from ``run_seconds``, its wall time in its worker: each
+worker is one single-threaded run, so that is its cost in core-seconds when the
+workers have a core each, and an upper bound when more workers than cores share
+them.
 Runs of one *point type* (campaign, aggregate generator, beta: beta sets the
 time step, hence the number of steps) cost about the same; a type's median
 prices its unfinished runs, and a type with no finished run yet is priced at
