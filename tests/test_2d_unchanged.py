@@ -19,8 +19,9 @@ the multi-threaded kernel's owners, clocks and zeroing were added (the serial ke
 same operations in the same order), and again when the multi-threaded kernel's lanes came to
 be taken from a counter (the serial kernel: its import line and docstrings only), and again
 when the steady pass came to index contacts unsigned and to take the distances in a loop of
-their own, and the sums to test ``handled`` once (the same operations in the same order); the
-run digests were kept: the serial kernel's numbers did not move (checked on the AMD EPYC host,
+their own, and the sums to test ``handled`` once (the same operations in the same order), and
+again when the steady pass's gathers came to index flat views of ``pos``, ``rot`` and ``cptr``
+(the same loads); the run digests were kept: the serial kernel's numbers did not move (checked on the AMD EPYC host,
 ``znver3``, which RUNS_CPUS names).
 """
 
@@ -44,7 +45,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "d511f58ead333f4fd012861937b9b4b1", "collision": "f636ef2248c96243e45d35baa9a6d526"}
+KERNELS = {"pair": "2844c00ead3ee06d66551075febf13a2", "collision": "582e2f769bb1a77c80b9a9cd672ba7f6"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

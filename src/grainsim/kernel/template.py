@@ -636,6 +636,11 @@ def steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady,
     """Contacts start..stop-1: their geometry into ``cgeom`` (gathers from the grain
     arrays), their steady forces into ``csteady``."""
     present = np.int64(0)
+    # Flat views: a row of a 2D array is found by a multiplication by its run-time row
+    # length, of the flat view by a constant (a shift).
+    posf = pos.reshape(pos.size)
+    rotf = rot.reshape(rot.size)
+    cptrf = cptr.reshape(cptr.size)
     for b in range(stop - start):
         # Unsigned contact and grain indices: numba then emits no negative-index
         # wraparound per access (measured: -7 % per contact for the grains' on the Intel
@@ -644,8 +649,8 @@ def steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady,
         gi = np.uint64(ci[k])
         gj = np.uint64(cj[k])
         # The centre offset, made the unit vector nc by the loop below.
-        cgeom[G_NCX, b], cgeom[G_NCY, b] = centre_offset(pos, gi, gj)
-        n1x, n1y, n2x, n2y = world_pointers(rot, cptr, k, gi, gj)
+        cgeom[G_NCX, b], cgeom[G_NCY, b] = centre_offset(posf, gi, gj)
+        n1x, n1y, n2x, n2y = world_pointers(rotf, cptrf, k, gi, gj)
         cgeom[G_N1X, b] = n1x
         cgeom[G_N1Y, b] = n1y
         cgeom[G_N2X, b] = n2x
@@ -743,14 +748,24 @@ def full_laws(
 @jit
 def contact_geometry(pos, rot, cptr, k, gi, gj):
     """Centre distance, unit vector nc from grain j to i, and the world-frame pointers of contact k."""
-    dx, dy = centre_offset(pos, gi, gj)
-    return distance(dx, dy) + world_pointers(rot, cptr, k, gi, gj)
+    dx, dy = centre_offset(pos.reshape(pos.size), gi, gj)
+    return distance(dx, dy) + world_pointers(rot.reshape(rot.size), cptr.reshape(cptr.size), k, gi, gj)
 
 
 @jit(inline="always")
-def centre_offset(pos, gi, gj):
-    """The vector from grain gj's centre to grain gi's."""
-    return pos[gi, 0] - pos[gj, 0], pos[gi, 1] - pos[gj, 1]
+def centre_offset(posf, gi, gj):
+    """The vector from grain gj's centre to grain gi's (``posf``: the flat (2N,) view)."""
+    xi, yi = pair_at(posf, gi)
+    xj, yj = pair_at(posf, gj)
+    return xi - xj, yi - yj
+
+
+@jit(inline="always")
+def pair_at(flat, g):
+    """Row g (unsigned) of a flat view of an (N, 2) array. The offsets are unsigned too: an
+    integer literal would make them signed, and numba would wrap them around again."""
+    at = np.uint64(2) * np.uint64(g)
+    return flat[at], flat[at + np.uint64(1)]
 
 
 @jit(inline="always")
@@ -762,11 +777,13 @@ def distance(dx, dy):
 
 
 @jit(inline="always")
-def world_pointers(rot, cptr, k, gi, gj):
-    """Contact k's pointers n1 (on grain gi) and n2 (on gj) in the world frame."""
-    c1, s1 = rot[gi, 0], rot[gi, 1]
-    c2, s2 = rot[gj, 0], rot[gj, 1]
-    b1x, b1y, b2x, b2y = cptr[k, 0], cptr[k, 1], cptr[k, 2], cptr[k, 3]
+def world_pointers(rotf, cptrf, k, gi, gj):
+    """Contact k's pointers n1 (on grain gi) and n2 (on gj) in the world frame (``rotf``,
+    ``cptrf``: the flat views of ``rot`` and ``cptr``)."""
+    c1, s1 = pair_at(rotf, gi)
+    c2, s2 = pair_at(rotf, gj)
+    b1x, b1y = pair_at(cptrf, np.uint64(2) * np.uint64(k))
+    b2x, b2y = pair_at(cptrf, np.uint64(2) * np.uint64(k) + np.uint64(1))
     return c1 * b1x - s1 * b1y, s1 * b1x + c1 * b1y, c2 * b2x - s2 * b2y, s2 * b2x + c2 * b2y
 
 
