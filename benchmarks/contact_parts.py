@@ -13,7 +13,7 @@ median of its per-round ratio to the whole pass (the host's speed moves by up to
 * ``contact_forces``: the kernel's whole pass; ``steady_block``: geometry and laws;
   ``geometry``: a gather loop calling ``contact_geometry`` per contact (the gathers with
   the distance's square root and division in them, as ``steady_block`` had them); ``sums``: ``steady_sum`` over
-  the blocks as the pass leaves them (``settle``, the branches on ``handled``, the
+  the blocks as the pass leaves them (the branches on ``handled``, the
   scatters); ``sums_scatters_only``: ``add_to_grains`` alone on the same columns.
 * Store-to-load chains (consecutive contacts sharing a grain add to it through
   memory): ``scatter_*`` adds precomputed forces onto the grains in the contacts'
@@ -78,7 +78,7 @@ def cases_for(kern, s, md):
                     cgeom[8, b] = radius[gj]
 
     @nj
-    def pass_sums(calls, n, rot, frc, trq, ci, cj, cmodel, cptr, cstate, cpend, geoms, steadys, clock, mdata):
+    def pass_sums(calls, n, rot, frc, trq, ci, cj, cmodel, cptr, cpend, geoms, steadys, clock, mdata):
         for _ in range(calls):
             frc[:, :] = 0.0
             trq[:] = 0.0
@@ -86,7 +86,7 @@ def cases_for(kern, s, md):
             for start in range(0, n, block):
                 cg, cs = geoms[start // block], steadys[start // block]
                 for b in range(min(n, start + block) - start):
-                    pending = steady_sum(rot, frc, trq, ci, cj, cmodel, cptr, cstate, cpend, cg, cs,
+                    pending = steady_sum(rot, frc, trq, ci, cj, cmodel, cptr, cpend, cg, cs,
                                          np.uint64(start + b), b, pending, clock, mdata)
 
     @nj
@@ -148,7 +148,7 @@ def cases_for(kern, s, md):
                                         md)),
         "steady_block": (pass_steady, (n, s.pos, s.rot, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cgeom,
                                        s.csteady, md)),
-        "sums": (pass_sums, (n, s.rot, s.frc, s.trq, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, geoms, steadys,
+        "sums": (pass_sums, (n, s.rot, s.frc, s.trq, s.ci, s.cj, s.cmodel, s.cptr, s.cpend, geoms, steadys,
                              s.clock, md)),
         "sums_scatters_only": (pass_scatters, (n, s.frc, s.trq, s.ci, s.cj, geoms, steadys)),
     }

@@ -21,7 +21,8 @@ be taken from a counter (the serial kernel: its import line and docstrings only)
 when the steady pass came to index contacts unsigned and to take the distances in a loop of
 their own, and the sums to test ``handled`` once (the same operations in the same order), and
 again when the steady pass's gathers came to index flat views of ``pos``, ``rot`` and ``cptr``
-(the same loads); the run digests were kept: the serial kernel's numbers did not move (checked on the AMD EPYC host,
+(the same loads), and the steady loops to store the new steady slot, which the sums stored
+(the same stores); the run digests were kept: the serial kernel's numbers did not move (checked on the AMD EPYC host,
 ``znver3``, which RUNS_CPUS names).
 """
 
@@ -45,7 +46,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "2844c00ead3ee06d66551075febf13a2", "collision": "582e2f769bb1a77c80b9a9cd672ba7f6"}
+KERNELS = {"pair": "c121e187ff0526ce562f7ad5389abe20", "collision": "7e6d46603b174577b33f85d8ed9cf18a"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

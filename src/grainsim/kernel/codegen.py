@@ -140,7 +140,16 @@ def _steady_loops(models) -> list[str]:
                          *_indented(whole, 1), "else:", *_indented(plain, 1)]
             whole = plain
         # A block without contacts of the model skips its loops, a block with few loops over their columns.
-        lines += [f"if present & {1 << i}:"] + _indented(listed(False, "steady_force", whole), 1) if several else whole
+        loops = listed(False, "steady_force", whole) if several else whole
+        if model.steady_slot is not None:
+            # The new steady slot of the contacts handled, after the model's loops (a second
+            # steady_force over the block reads the old one): a loop LLVM vectorises, where the
+            # sums stored it per contact.
+            loops += block([
+                "if steady[HANDLED * FORCE_BLOCK + b] != 0.0:",
+                f"    cstate[{model.slots.index(model.steady_slot)}, k] = steady[S_VALUE * FORCE_BLOCK + b]",
+            ], True)
+        lines += [f"if present & {1 << i}:"] + _indented(loops, 1) if several else loops
     if any("columns" in line for line in lines):
         lines.insert(0, "columns = cgeom[G_COLUMNS].view(np.int64)")
     return lines or ["pass"]
@@ -304,7 +313,6 @@ def kernel_source(models, touch: int, profile: bool = False, parallel: bool = Fa
     source = _replace_block(
         source, "lane_mdata", ["params = (" + "".join(f"(params_{i},), " for i in range(len(models))) + ")"]
     )
-    source = _replace_block(source, "steady_slot", _steady_slots(models))
     return _replace_block(source, "steady_book", _steady_books(models))
 
 

@@ -108,14 +108,6 @@ def model_force(mdata, mid, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
 
 
 @jit
-def steady_slot(mid):
-    """Dispatch: the state slot model ``mid``'s steady force updates (-1: none)."""
-    # <generated:steady_slot>
-    return -1
-    # </generated:steady_slot>
-
-
-@jit
 def steady_book(mdata, mid, loss):
     """Dispatch: book the energy a steady spring cut of model ``mid`` dissipated."""
     # <generated:steady_book>
@@ -421,8 +413,8 @@ def contact_forces(
         tick(clock, P_STEADY)
         for b in range(stop - start):
             k = np.uint64(start + b)
-            pending = steady_sum(rot, frc, trq, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, k, b, pending,
-                                 clock, mdata)
+            pending = steady_sum(rot, frc, trq, ci, cj, cmodel, cptr, cpend, cgeom, csteady, k, b, pending, clock,
+                                 mdata)
         tick(clock, P_SUMS)
     return full_laws(
         pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, gcont, gn, nli, nlj, counts, clock, mdata,
@@ -600,8 +592,9 @@ def steady_lane(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, geom, 
         steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, geom, steady, start, stop, mdata)
         for k in range(start, stop):
             b = k - start
-            settle(rot, ci, cj, cmodel, cptr, cstate, steady, k, b)
             handled = steady[HANDLED, b]
+            if handled == CUT:
+                cut_pointers(rot, ci, cj, cptr, steady, k, b)
             if handled == 0.0:
                 cforce[k, F_HANDLED] = 0.0
                 cpend[first + listed] = k
@@ -671,35 +664,31 @@ def steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady,
 
 
 @jit(inline="always")
-def settle(rot, ci, cj, cmodel, cptr, cstate, csteady, k, b):
-    """Contact k (column b of its block), when the steady pass handled it: its new steady
-    slot and, after a spring cut, its pointers. Writes contact k's rows only."""
-    handled = csteady[HANDLED, b]
-    if handled != 0.0:
-        slot = steady_slot(cmodel[k])
-        if slot >= 0:
-            cstate[slot, k] = csteady[S_VALUE, b]
-        if handled == CUT:
-            store_pointers(rot, cptr, k, np.uint64(ci[k]), np.uint64(cj[k]), csteady[S_N1X, b],
-                           csteady[S_N1Y, b], csteady[S_N2X, b], csteady[S_N2Y, b])
+def cut_pointers(rot, ci, cj, cptr, csteady, k, b):
+    """Contact k (column b of its block), after a spring cut of the steady pass: its new
+    pointers (the steady pass stored its new steady slot). Writes contact k's rows only."""
+    store_pointers(rot, cptr, k, np.uint64(ci[k]), np.uint64(cj[k]), csteady[S_N1X, b],
+                   csteady[S_N1Y, b], csteady[S_N2X, b], csteady[S_N2Y, b])
 
 
 @jit(inline="always")
-def steady_sum(rot, frc, trq, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, k, b, pending, clock, mdata):
-    """Contact k (column b of its block): when the steady pass handled it, :func:`settle`, its
-    steady force and torques onto its grains and the energy its spring cut dissipated into the
-    books; else its row into ``cpend``. Returns the new number of pending contacts.
+def steady_sum(rot, frc, trq, ci, cj, cmodel, cptr, cpend, cgeom, csteady, k, b, pending, clock, mdata):
+    """Contact k (column b of its block): when the steady pass handled it, its steady force and
+    torques onto its grains and, after a spring cut, its new pointers (:func:`cut_pointers`)
+    and the energy the cut dissipated into the books; else its row into ``cpend``. Returns the
+    new number of pending contacts.
 
-    ``handled`` is read and tested once, before any store: with ``settle`` called apart
-    before this, LLVM loaded and tested it again after settle's stores (which it cannot
-    tell from ``csteady``'s), and kept more of the arrays on the stack (measured on the AMD
-    host: 0.93x of the contact pass, with the same stores in the same order)."""
+    ``handled`` is read and tested once, before any store: with the contact's stores made in a
+    function called apart before this, LLVM loaded and tested it again after those stores
+    (which it cannot tell from ``csteady``'s), and kept more of the arrays on the stack
+    (measured on the AMD host: 0.93x of the contact pass, with the same stores in the same
+    order)."""
     handled = csteady[HANDLED, b]
     if handled == 0.0:
         cpend[pending] = k
         return pending + 1
-    settle(rot, ci, cj, cmodel, cptr, cstate, csteady, k, b)
     if handled == CUT:
+        cut_pointers(rot, ci, cj, cptr, csteady, k, b)
         steady_book(mdata, cmodel[k], csteady[S_LOSS, b])
         count(clock, C_STEADY_CUTS, 1)
     add_to_grains(
