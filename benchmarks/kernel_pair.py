@@ -1,11 +1,11 @@
 """Two 2D kernels on the same state in one process: the contact pass and whole steps, in turns.
 
-    python benchmarks/kernel_pair.py --other FILE [--grains 1024] [--after 300] [--calls 50]
+    python benchmarks/kernel_pair.py --other FILE [--sintered] [--grains 1024] [--after 300] [--calls 50]
                                      [--rounds 300] [--steps 1000] [--pairs 20]
 
-``FILE``: a generated JKR kernel module of another tree (what that tree's
+``FILE``: a generated JKR (``--sintered``: sintered) kernel module of another tree (what that tree's
 ``sim.kernel.__file__`` names in its kernel cache, ``grainsim.kernel.codegen.cache_dir()``),
-loaded beside this tree's kernel. The standard JKR collision ``--after`` steps after the
+loaded beside this tree's kernel. The standard JKR (sintered) collision ``--after`` steps after the
 aggregates touch; first both kernels run 2000 steps from that state and the JSON says
 whether they end bit for bit alike; then ``--rounds`` rounds of ``--calls`` contact
 passes of each kernel (the order alternating) and ``--pairs`` pairs of ``--steps``
@@ -47,6 +47,7 @@ def paired(times_a, times_b) -> dict:
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--other", required=True)
+    p.add_argument("--sintered", action="store_true", help="the beta = 0.7 collision")
     p.add_argument("--grains", type=int, default=1024, help="grains per aggregate")
     p.add_argument("--after", type=int, default=300, help="steps after the aggregates touch")
     p.add_argument("--calls", type=int, default=50)
@@ -55,7 +56,7 @@ def main():
     p.add_argument("--pairs", type=int, default=20)
     args = p.parse_args()
     other = load_module(args.other)
-    sim, _ = prepare(standard_config(False, args.grains))
+    sim, _ = prepare(standard_config(args.sintered, args.grains))
     this = sim.kernel
     skip_to_contact(sim)
     sim.advance(args.after)
