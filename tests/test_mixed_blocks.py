@@ -8,6 +8,7 @@ import numpy as np
 import grainsim
 from grainsim.api import prepare
 from grainsim.kernel.template import CUT, HANDLED, MINORITY, S_LOSS
+from steady_state import steady_written
 
 
 def sintered_touching():
@@ -26,11 +27,14 @@ def sintered_touching():
 
 
 def steady(sim, start, stop):
-    """The steady pass's scratch (geometry, results) after contacts start..stop-1."""
+    """The steady pass's results for contacts start..stop-1, on a copy of the state (it writes
+    the new steady slots, which a second pass would read)."""
     s = sim.state
     cgeom, csteady = np.zeros_like(s.cgeom), np.zeros_like(s.csteady)
-    sim.kernel.steady_block(s.pos, s.rot, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, cgeom, csteady,
+    cstate = s.cstate.copy()
+    sim.kernel.steady_block(s.pos, s.rot, s.radius, s.ci, s.cj, s.cmodel, s.cptr, cstate, cgeom, csteady,
                             np.int64(start), np.int64(stop), sim.mdata)
+    assert np.array_equal(cstate, steady_written(sim, s.cstate, csteady, start, stop)), "only the steady slots"
     return csteady
 
 
@@ -40,9 +44,7 @@ def test_minority_columns_give_the_masked_numbers():
     models = sim.state.cmodel[:n]
     few = np.count_nonzero(models == jkr)
     assert 0 < few * MINORITY < n, "the JKR contacts must be a minority of the block"
-    cstate = sim.state.cstate.copy()
     block = steady(sim, 0, n)
-    assert np.array_equal(sim.state.cstate, cstate), "the steady pass must not write the state"
     assert np.all(block[HANDLED, :n][models == jkr] != 0.0), "the JKR contacts must take the steady path"
     for k in range(n):
         # One contact alone is its model's whole block: the masked loop. The rows of a cut

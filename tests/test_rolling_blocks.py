@@ -23,6 +23,7 @@ from grainsim.kernel.template import (
 )
 from grainsim.pointers import rotate
 from grainsim_jkr import law
+from steady_state import steady_written
 
 
 @pytest.fixture(scope="module")
@@ -63,7 +64,7 @@ def block(sim, cptr, n):
     cstate = s.cstate.copy()
     sim.kernel.steady_block(s.pos, s.rot, s.radius, s.ci, s.cj, s.cmodel, cptr, cstate, cgeom, csteady,
                             np.int64(0), np.int64(n), sim.mdata)
-    assert np.array_equal(cstate, s.cstate), "the steady pass must not write the state"
+    assert np.array_equal(cstate, steady_written(sim, s.cstate, csteady, 0, n)), "only the steady slots"
     return cgeom, csteady
 
 
