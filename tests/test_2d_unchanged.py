@@ -19,8 +19,10 @@ the multi-threaded kernel's owners, clocks and zeroing were added (the serial ke
 same operations in the same order), and again when the multi-threaded kernel's lanes came to
 be taken from a counter (the serial kernel: its import line and docstrings only), and again
 when the steady pass came to index contacts unsigned and to take the distances in a loop of
-their own, and the sums to test ``handled`` once (the same operations in the same order); the
-run digests were kept: the serial kernel's numbers did not move (checked on the AMD EPYC host,
+their own, and the sums to test ``handled`` once (the same operations in the same order), and
+again when the steady pass's gathers came to index flat views of ``pos``, ``rot`` and ``cptr``
+(the same loads), and the steady loops to store the new steady slot, which the sums stored
+(the same stores); the run digests were kept: the serial kernel's numbers did not move (checked on the AMD EPYC host,
 ``znver3``, which RUNS_CPUS names).
 """
 
@@ -44,7 +46,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "d511f58ead333f4fd012861937b9b4b1", "collision": "f636ef2248c96243e45d35baa9a6d526"}
+KERNELS = {"pair": "c121e187ff0526ce562f7ad5389abe20", "collision": "7e6d46603b174577b33f85d8ed9cf18a"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

@@ -108,14 +108,6 @@ def model_force(mdata, mid, cs, k, ri, rj, dist, ncx, ncy, n1x, n1y, n2x, n2y):
 
 
 @jit
-def steady_slot(mid):
-    """Dispatch: the state slot model ``mid``'s steady force updates (-1: none)."""
-    # <generated:steady_slot>
-    return -1
-    # </generated:steady_slot>
-
-
-@jit
 def steady_book(mdata, mid, loss):
     """Dispatch: book the energy a steady spring cut of model ``mid`` dissipated."""
     # <generated:steady_book>
@@ -421,8 +413,8 @@ def contact_forces(
         tick(clock, P_STEADY)
         for b in range(stop - start):
             k = np.uint64(start + b)
-            pending = steady_sum(rot, frc, trq, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, k, b, pending,
-                                 clock, mdata)
+            pending = steady_sum(rot, frc, trq, ci, cj, cmodel, cptr, cpend, cgeom, csteady, k, b, pending, clock,
+                                 mdata)
         tick(clock, P_SUMS)
     return full_laws(
         pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, cpend, gcont, gn, nli, nlj, counts, clock, mdata,
@@ -600,8 +592,9 @@ def steady_lane(pos, rot, frc, trq, radius, ci, cj, cmodel, cptr, cstate, geom, 
         steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, geom, steady, start, stop, mdata)
         for k in range(start, stop):
             b = k - start
-            settle(rot, ci, cj, cmodel, cptr, cstate, steady, k, b)
             handled = steady[HANDLED, b]
+            if handled == CUT:
+                cut_pointers(rot, ci, cj, cptr, steady, k, b)
             if handled == 0.0:
                 cforce[k, F_HANDLED] = 0.0
                 cpend[first + listed] = k
@@ -636,6 +629,11 @@ def steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady,
     """Contacts start..stop-1: their geometry into ``cgeom`` (gathers from the grain
     arrays), their steady forces into ``csteady``."""
     present = np.int64(0)
+    # Flat views: a row of a 2D array is found by a multiplication by its run-time row
+    # length, of the flat view by a constant (a shift).
+    posf = pos.reshape(pos.size)
+    rotf = rot.reshape(rot.size)
+    cptrf = cptr.reshape(cptr.size)
     for b in range(stop - start):
         # Unsigned contact and grain indices: numba then emits no negative-index
         # wraparound per access (measured: -7 % per contact for the grains' on the Intel
@@ -644,8 +642,8 @@ def steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady,
         gi = np.uint64(ci[k])
         gj = np.uint64(cj[k])
         # The centre offset, made the unit vector nc by the loop below.
-        cgeom[G_NCX, b], cgeom[G_NCY, b] = centre_offset(pos, gi, gj)
-        n1x, n1y, n2x, n2y = world_pointers(rot, cptr, k, gi, gj)
+        cgeom[G_NCX, b], cgeom[G_NCY, b] = centre_offset(posf, gi, gj)
+        n1x, n1y, n2x, n2y = world_pointers(rotf, cptrf, k, gi, gj)
         cgeom[G_N1X, b] = n1x
         cgeom[G_N1Y, b] = n1y
         cgeom[G_N2X, b] = n2x
@@ -666,35 +664,31 @@ def steady_block(pos, rot, radius, ci, cj, cmodel, cptr, cstate, cgeom, csteady,
 
 
 @jit(inline="always")
-def settle(rot, ci, cj, cmodel, cptr, cstate, csteady, k, b):
-    """Contact k (column b of its block), when the steady pass handled it: its new steady
-    slot and, after a spring cut, its pointers. Writes contact k's rows only."""
-    handled = csteady[HANDLED, b]
-    if handled != 0.0:
-        slot = steady_slot(cmodel[k])
-        if slot >= 0:
-            cstate[slot, k] = csteady[S_VALUE, b]
-        if handled == CUT:
-            store_pointers(rot, cptr, k, np.uint64(ci[k]), np.uint64(cj[k]), csteady[S_N1X, b],
-                           csteady[S_N1Y, b], csteady[S_N2X, b], csteady[S_N2Y, b])
+def cut_pointers(rot, ci, cj, cptr, csteady, k, b):
+    """Contact k (column b of its block), after a spring cut of the steady pass: its new
+    pointers (the steady pass stored its new steady slot). Writes contact k's rows only."""
+    store_pointers(rot, cptr, k, np.uint64(ci[k]), np.uint64(cj[k]), csteady[S_N1X, b],
+                   csteady[S_N1Y, b], csteady[S_N2X, b], csteady[S_N2Y, b])
 
 
 @jit(inline="always")
-def steady_sum(rot, frc, trq, ci, cj, cmodel, cptr, cstate, cpend, cgeom, csteady, k, b, pending, clock, mdata):
-    """Contact k (column b of its block): when the steady pass handled it, :func:`settle`, its
-    steady force and torques onto its grains and the energy its spring cut dissipated into the
-    books; else its row into ``cpend``. Returns the new number of pending contacts.
+def steady_sum(rot, frc, trq, ci, cj, cmodel, cptr, cpend, cgeom, csteady, k, b, pending, clock, mdata):
+    """Contact k (column b of its block): when the steady pass handled it, its steady force and
+    torques onto its grains and, after a spring cut, its new pointers (:func:`cut_pointers`)
+    and the energy the cut dissipated into the books; else its row into ``cpend``. Returns the
+    new number of pending contacts.
 
-    ``handled`` is read and tested once, before any store: with ``settle`` called apart
-    before this, LLVM loaded and tested it again after settle's stores (which it cannot
-    tell from ``csteady``'s), and kept more of the arrays on the stack (measured on the AMD
-    host: 0.93x of the contact pass, with the same stores in the same order)."""
+    ``handled`` is read and tested once, before any store: with the contact's stores made in a
+    function called apart before this, LLVM loaded and tested it again after those stores
+    (which it cannot tell from ``csteady``'s), and kept more of the arrays on the stack
+    (measured on the AMD host: 0.93x of the contact pass, with the same stores in the same
+    order)."""
     handled = csteady[HANDLED, b]
     if handled == 0.0:
         cpend[pending] = k
         return pending + 1
-    settle(rot, ci, cj, cmodel, cptr, cstate, csteady, k, b)
     if handled == CUT:
+        cut_pointers(rot, ci, cj, cptr, csteady, k, b)
         steady_book(mdata, cmodel[k], csteady[S_LOSS, b])
         count(clock, C_STEADY_CUTS, 1)
     add_to_grains(
@@ -743,14 +737,24 @@ def full_laws(
 @jit
 def contact_geometry(pos, rot, cptr, k, gi, gj):
     """Centre distance, unit vector nc from grain j to i, and the world-frame pointers of contact k."""
-    dx, dy = centre_offset(pos, gi, gj)
-    return distance(dx, dy) + world_pointers(rot, cptr, k, gi, gj)
+    dx, dy = centre_offset(pos.reshape(pos.size), gi, gj)
+    return distance(dx, dy) + world_pointers(rot.reshape(rot.size), cptr.reshape(cptr.size), k, gi, gj)
 
 
 @jit(inline="always")
-def centre_offset(pos, gi, gj):
-    """The vector from grain gj's centre to grain gi's."""
-    return pos[gi, 0] - pos[gj, 0], pos[gi, 1] - pos[gj, 1]
+def centre_offset(posf, gi, gj):
+    """The vector from grain gj's centre to grain gi's (``posf``: the flat (2N,) view)."""
+    xi, yi = pair_at(posf, gi)
+    xj, yj = pair_at(posf, gj)
+    return xi - xj, yi - yj
+
+
+@jit(inline="always")
+def pair_at(flat, g):
+    """Row g (unsigned) of a flat view of an (N, 2) array. The offsets are unsigned too: an
+    integer literal would make them signed, and numba would wrap them around again."""
+    at = np.uint64(2) * np.uint64(g)
+    return flat[at], flat[at + np.uint64(1)]
 
 
 @jit(inline="always")
@@ -762,11 +766,13 @@ def distance(dx, dy):
 
 
 @jit(inline="always")
-def world_pointers(rot, cptr, k, gi, gj):
-    """Contact k's pointers n1 (on grain gi) and n2 (on gj) in the world frame."""
-    c1, s1 = rot[gi, 0], rot[gi, 1]
-    c2, s2 = rot[gj, 0], rot[gj, 1]
-    b1x, b1y, b2x, b2y = cptr[k, 0], cptr[k, 1], cptr[k, 2], cptr[k, 3]
+def world_pointers(rotf, cptrf, k, gi, gj):
+    """Contact k's pointers n1 (on grain gi) and n2 (on gj) in the world frame (``rotf``,
+    ``cptrf``: the flat views of ``rot`` and ``cptr``)."""
+    c1, s1 = pair_at(rotf, gi)
+    c2, s2 = pair_at(rotf, gj)
+    b1x, b1y = pair_at(cptrf, np.uint64(2) * np.uint64(k))
+    b2x, b2y = pair_at(cptrf, np.uint64(2) * np.uint64(k) + np.uint64(1))
     return c1 * b1x - s1 * b1y, s1 * b1x + c1 * b1y, c2 * b2x - s2 * b2y, s2 * b2x + c2 * b2y
 
 
