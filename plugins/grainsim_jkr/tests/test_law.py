@@ -239,8 +239,10 @@ def cut_by_angles(a1, a2, r1, r2, rstar, xi_c, theta=0.0):
 def test_rolling_cut_lands_exactly_and_keeps_sliding(a1, a2, ratio, xi_scale, theta):
     """Closed-form rolling correction: |xi| = xi_c exactly, s unchanged, unit
     pointers, for equal and unequal radii and any direction of the contact."""
-    # Below 1e-6 rad the displacement is at the rounding level of the angles.
-    assume(abs(a1 - a2) > 1e-6)
+    # The pointers' rounding (~1e-16 rad each, after the turn by theta) is 1e-9 of an angle
+    # between them of 1e-7 rad: so the angle after the cut, about xi_scale |a1 - a2|, is kept
+    # above 1e-6 rad (hypothesis found a1 - a2 = 2.4e-6, xi_scale 0.021: 1.4e-9 off).
+    assume(xi_scale * abs(a1 - a2) > 1e-6)
     r1, r2 = R, R * ratio
     rstar = r1 * r2 / (r1 + r2)
     xi = 2 * rstar * abs(math.sin((a1 - a2) / 2))
