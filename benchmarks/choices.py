@@ -29,7 +29,7 @@ from __future__ import annotations
 import json
 import time
 
-from common import machine, median, size_arguments, skip_to_contact, standard_config
+from common import contact_pass_args, machine, median, size_arguments, skip_to_contact, standard_config
 from grainsim.api import prepare
 
 VARIANTS = {
@@ -58,11 +58,7 @@ class Timed:
         self.samples = {"contact_forces_us": [], "full_step_us": []}
 
     def contact_pass(self):
-        s, k = self.sim.state, self.sim.kernel
-        return k.contact_forces(
-            s.pos, s.rot, s.frc, s.trq, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, s.cgeom,
-            s.csteady, s.gcont, s.gn, s.nli, s.nlj, s.counts, s.clock, self.sim.mdata,
-        )
+        return self.sim.kernel.contact_forces(*contact_pass_args(self.sim.state, self.sim.mdata))
 
     def sample(self, steps: int) -> None:
         self.sim.restore_snapshot(self.saved)

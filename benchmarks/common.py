@@ -43,6 +43,14 @@ def time_steps(sim, steps: int, repeats: int) -> list[float]:
     return out
 
 
+def contact_pass_args(s, mdata) -> tuple:
+    """The arguments of the 2D kernel's ``contact_forces`` on state ``s``, in its order: the
+    benchmarks that call the contact pass by hand take them from here, so that a change of its
+    signature is made once."""
+    return (s.pos, s.rot, s.frc, s.trq, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cpend, s.cgeom,
+            s.csteady, s.gcont, s.gn, s.nli, s.nlj, s.counts, s.clock, mdata)
+
+
 def skip_to_contact(sim, gap_steps: int | None = None):
     """Advance until the two aggregates touch (first inter-aggregate contact), so the
     timed steps include a collision rather than free flight."""

@@ -37,7 +37,7 @@ import time
 import numba
 import numpy as np
 
-from common import machine, prepare, skip_to_contact, standard_config
+from common import contact_pass_args, machine, prepare, skip_to_contact, standard_config
 
 nj = numba.njit(error_model="numpy", _nrt=False)
 
@@ -143,9 +143,7 @@ def cases_for(kern, s, md):
               "sorted_i": np.lexsort((cj, ci))}
     out = np.zeros((n, 6))
     cases = {
-        "contact_forces": (pass_whole, (s.pos, s.rot, s.frc, s.trq, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate,
-                                        s.cpend, s.cgeom, s.csteady, s.gcont, s.gn, s.nli, s.nlj, s.counts, s.clock,
-                                        md)),
+        "contact_forces": (pass_whole, contact_pass_args(s, md)),
         "steady_block": (pass_steady, (n, s.pos, s.rot, s.radius, s.ci, s.cj, s.cmodel, s.cptr, s.cstate, s.cgeom,
                                        s.csteady, md)),
         "sums": (pass_sums, (n, s.rot, s.frc, s.trq, s.ci, s.cj, s.cmodel, s.cptr, s.cpend, geoms, steadys,

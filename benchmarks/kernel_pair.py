@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from common import machine, prepare, skip_to_contact, standard_config
+from common import contact_pass_args, machine, prepare, skip_to_contact, standard_config
 
 
 def load_module(path: str):
@@ -76,9 +76,7 @@ def main():
     sim.restore_snapshot(saved)
 
     def contact_pass(kernel):
-        return lambda: kernel.contact_forces(s.pos, s.rot, s.frc, s.trq, s.radius, s.ci, s.cj, s.cmodel, s.cptr,
-                                             s.cstate, s.cpend, s.cgeom, s.csteady, s.gcont, s.gn, s.nli, s.nlj,
-                                             s.counts, s.clock, md)
+        return lambda: kernel.contact_forces(*contact_pass_args(s, md))
 
     calls = [contact_pass(other), contact_pass(this)]
     for c in calls:

@@ -30,7 +30,7 @@ import time
 import numba
 import numpy as np
 
-from common import median, prepare, print_scenes, skip_to_contact, standard_config
+from common import contact_pass_args, median, prepare, print_scenes, skip_to_contact, standard_config
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -124,10 +124,7 @@ def measure(sintered: bool, grains: int, steps: int, repeats: int) -> dict:
             st().pos, st().rot, st().radius, st().ci, st().cj, st().cmodel, st().cptr, st().cstate, st().gcont,
             st().gn, st().nli, st().nlj, st().counts, md,
         ),
-        "contact_forces": lambda: kern.contact_forces(
-            st().pos, st().rot, st().frc, st().trq, st().radius, st().ci, st().cj, st().cmodel, st().cptr,
-            st().cstate, st().cpend, st().cgeom, st().csteady, st().gcont, st().gn, st().nli, st().nlj, st().counts, st().clock, md,
-        ),
+        "contact_forces": lambda: kern.contact_forces(*contact_pass_args(st(), md)),
     }
     k_n = 1.0
     bounds = {
