@@ -11,8 +11,8 @@
 # chosen without access to them (damping ratio 0.34 at a JKR contact's
 # equilibrium, docs/physics.md). Check it, and edit this one number, before
 # running. 5 seeds x 4 cases x 2 = 40 runs (the 20 undamped ones are runs of
-# the BCCA validation campaign). Run (and resume) with
-#   grainsim sweep configs/sweeps/damping.yaml --out validation/sensitivity_damping
+# the BCCA validation campaign, taken from its store by --reuse). Run (and resume) with
+#   grainsim sweep configs/sweeps/damping.yaml --out validation/sensitivity_damping --reuse validation/bcca
 # A store named sensitivity* joins the sensitivity table of `grainsim
 # validation report` (docs/validation.md, "Sensitivity"): per case, the row
 # "contacts.models.jkr.damping_time: 0 -> 5e-12" gives the change of the

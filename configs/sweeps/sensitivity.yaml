@@ -12,9 +12,10 @@
 #   re-contact at 2R) and the neck's shear lever at the grains' radii R'.
 # Seed is the slowest axis: a campaign stopped early has every variant of
 # every case at the first seeds. The points at the defaults are the runs of
-# configs/validation/bcca.yaml at the same seeds (same configs, same ids).
+# configs/validation/bcca.yaml at the same seeds (same configs, same ids):
+# --reuse takes them from the BCCA store where that has them done.
 # 5 seeds x (9 + 6 + 6) = 105 runs. Run (and resume) with
-#   grainsim sweep configs/sweeps/sensitivity.yaml --out validation/sensitivity
+#   grainsim sweep configs/sweeps/sensitivity.yaml --out validation/sensitivity --reuse validation/bcca
 # `grainsim validation report` turns that store into the sensitivity table.
 name: sensitivity
 description: modelling choices flipped one at a time, beta 0.7/10 m/s and non-sintered 30 and 10 m/s, 5 seeds

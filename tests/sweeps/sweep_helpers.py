@@ -1,4 +1,5 @@
-"""Helpers of the sweep tests: sweep files in tmp_path, the CLI in a subprocess, the store read-only.
+"""Helpers of the sweep tests: sweep files in tmp_path, the CLI in a subprocess, the store read-only,
+a back end that runs nothing.
 
 (A module of its own name, not conftest: ``from conftest import`` could pick up another conftest.)
 """
@@ -11,6 +12,8 @@ import time
 from pathlib import Path
 
 import yaml
+
+from grainsim.sweeps.driver import LostRun
 
 REPO = Path(__file__).resolve().parents[2]
 CONFIGS = REPO / "configs"
@@ -65,3 +68,49 @@ def wait_for(condition, timeout: float, what: str, interval: float = 0.1):
 def start_lines(out: Path, point_id: str) -> list[dict]:
     log = Path(out) / "runs" / point_id / "starts.log"
     return [json.loads(line) for line in log.read_text().splitlines()] if log.exists() else []
+
+
+class Handle:
+    def __init__(self, task, result=None, lost=None):
+        self.task, self.result, self.lost = task, result, lost
+
+
+class FakeBackend:
+    """Runs ``behaviour(task) -> result dict | LostRun`` synchronously; records what it was given."""
+
+    name = "local"
+
+    def __init__(self, behaviour, capacity=2):
+        self.behaviour, self._capacity = behaviour, capacity
+        self.submitted, self.recovered, self.closed = [], 0, False
+
+    def capacity(self):
+        return self._capacity
+
+    def submit(self, task):
+        self.submitted.append(task["point_id"])
+        outcome = self.behaviour(task)
+        return Handle(task, lost=outcome) if isinstance(outcome, LostRun) else Handle(task, result=outcome)
+
+    def done(self, handle):
+        return True
+
+    def outcome(self, handle):
+        if handle.lost is not None:
+            raise handle.lost
+        return handle.result
+
+    def recover(self):
+        self.recovered += 1
+
+    def close(self, cancel=False):
+        self.closed = True
+
+
+def fake_summary(task):
+    beta = task["config"]["sinter"]["beta"]
+    return {
+        "summary": {"sticking_efficiency": beta, "outcome": "sticking", "energy_fractions": {"kinetic": 0.5},
+                    "fragment_grains": [1, 2], "seed": task["config"]["seed"], "wall_seconds": 0.1},
+        "host": "h", "pid": 1, "started": 1.0, "finished": 2.0, "seconds": 1.0,
+    }

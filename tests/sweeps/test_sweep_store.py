@@ -6,59 +6,13 @@ import os
 
 import pytest
 
-from sweep_helpers import write_sweep
+from sweep_helpers import FakeBackend, fake_summary, write_sweep
 from grainsim import cli
 from grainsim.sweeps import driver
 from grainsim.sweeps.driver import MAX_LOST, CheckpointCarrier, LostRun, run_dir, run_sweep
 from grainsim.sweeps.export import export_csv
 from grainsim.sweeps.spec import load_sweep
 from grainsim.sweeps.store import flatten, open_store
-
-
-class Handle:
-    def __init__(self, task, result=None, lost=None):
-        self.task, self.result, self.lost = task, result, lost
-
-
-class FakeBackend:
-    """Runs ``behaviour(task) -> result dict | LostRun`` synchronously; records what it was given."""
-
-    name = "local"
-
-    def __init__(self, behaviour, capacity=2):
-        self.behaviour, self._capacity = behaviour, capacity
-        self.submitted, self.recovered, self.closed = [], 0, False
-
-    def capacity(self):
-        return self._capacity
-
-    def submit(self, task):
-        self.submitted.append(task["point_id"])
-        outcome = self.behaviour(task)
-        return Handle(task, lost=outcome) if isinstance(outcome, LostRun) else Handle(task, result=outcome)
-
-    def done(self, handle):
-        return True
-
-    def outcome(self, handle):
-        if handle.lost is not None:
-            raise handle.lost
-        return handle.result
-
-    def recover(self):
-        self.recovered += 1
-
-    def close(self, cancel=False):
-        self.closed = True
-
-
-def fake_summary(task):
-    beta = task["config"]["sinter"]["beta"]
-    return {
-        "summary": {"sticking_efficiency": beta, "outcome": "sticking", "energy_fractions": {"kinetic": 0.5},
-                    "fragment_grains": [1, 2], "seed": task["config"]["seed"], "wall_seconds": 0.1},
-        "host": "h", "pid": 1, "started": 1.0, "finished": 2.0, "seconds": 1.0,
-    }
 
 
 @pytest.fixture

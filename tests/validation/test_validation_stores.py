@@ -124,3 +124,34 @@ def test_a_run_costs_its_cpu_time_where_its_summary_has_it(tmp_path):
                                                              "collision.velocity": [10.0]}, summary_of)
     seconds = {e.seed: e.seconds for e in load_campaign(out).entries}
     assert seconds == {1: 40.0, 2: 100.0, 3: 100.0}
+
+
+def test_a_point_two_campaigns_share_is_priced_once(tmp_path):
+    """The sensitivity study's defaults are BCCA runs (same ids; ``grainsim sweep --reuse``): a run
+    taken from another store cost nothing, and one that another store has done, or lists
+    unfinished first, is not to go."""
+    from grainsim.sweeps.store import open_store
+    from grainsim.validation.campaigns import find_campaigns
+    from grainsim.validation.compute import Prices, cost, runs_elsewhere
+
+    results = tmp_path / "validation"
+    shared = {"sinter.beta": [0.7], "collision.velocity": [10.0], "seed": [1, 2, 3]}
+    make_campaign(results, "bcca", shared, bcca_summary, pending=lambda c: c["seed"] == 3)
+    axes = dict(shared, **{"collision.velocity": [10.0, 30.0]})
+    out = make_campaign(results, "sensitivity", axes, bcca_summary,
+                        pending=lambda c: c["collision"]["velocity"] == 10.0 or c["seed"] == 3)
+    with open_store(out) as store:
+        reused = next(r for r in store.rows() if r["seed"] == 1 and r["collision.velocity"] == 10.0)
+        store.finish(reused["point_id"], {"summary": bcca_summary(json.loads(reused["config"])), "seconds": 1e6},
+                     adopted=True, reused_from="../bcca")
+    campaigns, _ = find_campaigns(results)
+    entries = [e for c in campaigns for e in c.entries]
+    bcca, sensitivity = ([e for e in entries if e.campaign == name] for name in ("bcca", "sensitivity"))
+    by_key = {(e.config["collision"]["velocity"], e.seed): e for e in sensitivity}
+    assert runs_elsewhere(entries) == {("sensitivity", by_key[10.0, 2].point_id), ("sensitivity", by_key[10.0, 3].point_id)}
+    prices = Prices(entries)
+    assert prices.type == {("bcca", "bcca", 0.7): 100.0, ("sensitivity", "bcca", 0.7): 100.0}  # not the 1e6 s
+    elsewhere = runs_elsewhere(entries)
+    # sensitivity: 30 m/s seeds 1, 2 done (200 s), the reused run costs nothing; to go: 30 m/s seed 3 only
+    assert cost(sensitivity, prices, elsewhere) == (200.0, 100.0, 0)
+    assert cost(bcca, prices, elsewhere) == (200.0, 100.0, 0)   # its seed 3 runs there

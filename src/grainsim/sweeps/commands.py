@@ -2,7 +2,7 @@
 
     grainsim sweep [run] SWEEP.yaml [--workers N] [--scheduler tcp://HOST:PORT [--connect-timeout S]]
                    [--out DIR] [--retry-failed]
-                      [--checkpoint-every T] [--quiet]
+                      [--checkpoint-every T] [--reuse DIR ...] [--quiet]
     grainsim sweep export DIR --csv FILE [--status STATUS]
     grainsim plot DIR --figure NAME --out PNG [--where KEY=VALUE ...] [--chain-length L]
     grainsim criterion --beta B --velocity V (--chain-grains N | --chain-length L | --mean-contacts C | --aggregate FILE) [--json]
@@ -24,7 +24,7 @@ from pathlib import Path
 from grainsim.errors import UsageError
 
 SWEEP_USAGE = """grainsim sweep [run] SWEEP.yaml [--workers N] [--scheduler tcp://HOST:PORT [--connect-timeout S]] [--out DIR] [--retry-failed]
-                      [--checkpoint-every T] [--quiet]
+                      [--checkpoint-every T] [--reuse DIR ...] [--quiet]
        grainsim sweep export DIR --csv FILE"""
 
 
@@ -35,7 +35,7 @@ def _cmd_sweep(args) -> int:
             raise UsageError("usage: grainsim sweep export DIR --csv FILE")
         if not args.csv:
             raise UsageError("grainsim sweep export needs --csv FILE")
-        given = [f"--{k.replace('_', '-')}" for k in ("workers", "scheduler", "out") if getattr(args, k) is not None]
+        given = [f"--{k.replace('_', '-')}" for k in ("workers", "scheduler", "out", "reuse") if getattr(args, k) is not None]
         given += [f"--{k.replace('_', '-')}" for k in ("retry_failed", "quiet") if getattr(args, k)]
         if given:
             raise UsageError(f"grainsim sweep export takes --csv and --status, not {', '.join(given)}")
@@ -88,7 +88,7 @@ def _sweep_run(args) -> int:
                   highlight=False)
     try:
         report = run_sweep(spec, out, make_backend, retry_failed=args.retry_failed, progress=not args.quiet,
-                           console=console, checkpoint_every=every)
+                           console=console, checkpoint_every=every, reuse=args.reuse or ())
     except KeyboardInterrupt:
         console.print(f"[yellow]interrupted[/]: finished runs are in {out / 'results.sqlite'}; "
                       "the same command resumes the sweep", highlight=False)
@@ -96,6 +96,7 @@ def _sweep_run(args) -> int:
     console.print(
         f"{report.done} run{'s' if report.done != 1 else ''} done, {report.failed} failed, "
         f"{report.skipped_done} skipped (done before), {report.adopted} adopted from their run directories"
+        + (f", {report.reused} taken from the stores of --reuse" if args.reuse else "")
         + (f", {report.skipped_failed} failed before (use --retry-failed)" if report.skipped_failed else "")
         + f"; {report.seconds:.1f} s",
         highlight=False,
@@ -161,6 +162,9 @@ def add_sweep_parsers(sub) -> None:
     s.add_argument("--checkpoint-every", type=float, metavar="T",
                    help="every run writes a checkpoint every T time units (T_n); a run started again after a kill "
                         "continues from it (local workers)")
+    s.add_argument("--reuse", action="append", metavar="DIR",
+                   help="take a point's run from the results store in DIR when it holds it done (same point id: "
+                        "same resolved config) instead of running it again; repeatable")
     s.add_argument("--quiet", action="store_true", help="no progress display")
     s.add_argument("--csv", metavar="FILE", help="export: the CSV file to write")
     s.add_argument("--status", choices=("done", "failed", "pending", "running"), help="export: only rows with this status")

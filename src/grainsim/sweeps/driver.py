@@ -22,6 +22,7 @@ Only this loop writes the store; each event is its own transaction. At most
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import time
@@ -73,6 +74,8 @@ class SweepReport:
     skipped_done: int = 0
     skipped_failed: int = 0
     adopted: int = 0
+    reused: int = 0
+    """Runs taken from other stores (``--reuse``)."""
     done: int = 0
     failed: int = 0
     lost: int = 0
@@ -221,16 +224,19 @@ def run_sweep(
     progress: bool = True,
     console=None,
     checkpoint_every: float | None = None,
+    reuse=(),
 ) -> SweepReport:
     """Run every point of ``spec`` that is not done yet; results in ``out``.
 
     ``make_backend()`` returns a :class:`Backend`; it is called only when
-    something is left to run. Returns a :class:`SweepReport`.
+    something is left to run. ``reuse``: results directories of other sweeps
+    whose finished runs of this sweep's points are taken instead of run again
+    (:mod:`grainsim.sweeps.reuse`). Returns a :class:`SweepReport`.
     """
     t0 = time.perf_counter()
     out = Path(out)
     report = SweepReport(total=len(spec.points))
-    with sweep_lock(out), open_store(out) as store:
+    with sweep_lock(out), open_store(out) as store, _reuse_sources(out, reuse) as sources:
         # Relative to the results directory: a committed store names no path of the machine it ran on.
         store.set_meta(
             name=spec.name, sweep_file=os.path.relpath(spec.path.resolve(), out.resolve()),
@@ -253,15 +259,25 @@ def run_sweep(
                 report.skipped_failed += 1
             elif adopt(store, out, p.point_id):
                 report.adopted += 1
+            elif sources is not None and sources.take(store, p):
+                report.reused += 1
             else:
                 todo.append(p)
         if todo:
-            _loop(store, out, todo, make_backend, report, progress, console, spec.name, checkpoint_every)
+            _loop(store, out, todo, make_backend, report, progress, console, spec.name, checkpoint_every, sources)
     report.seconds = time.perf_counter() - t0
     return report
 
 
-def _loop(store, out, todo, make_backend, report, progress, console, name, checkpoint_every=None) -> None:
+def _reuse_sources(out: Path, directories):
+    if not directories:
+        return contextlib.nullcontext()
+    from grainsim.sweeps.reuse import ReuseSources
+
+    return ReuseSources(out, directories)
+
+
+def _loop(store, out, todo, make_backend, report, progress, console, name, checkpoint_every=None, sources=None) -> None:
     queue = deque(todo)
     inflight: dict = {}
     lost_count: dict[str, int] = {}
@@ -274,6 +290,9 @@ def _loop(store, out, todo, make_backend, report, progress, console, name, check
             while queue or inflight:
                 while queue and len(inflight) < backend.capacity():
                     point = queue.popleft()
+                    if sources is not None and sources.take(store, point):
+                        report.reused += 1  # finished meanwhile by the other store's sweep
+                        continue
                     if carrier is not None:
                         carrier.restore(point)
                     store.start(point.point_id, host)

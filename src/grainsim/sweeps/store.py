@@ -11,7 +11,8 @@ Tables
 ``runs``      one row per point: fixed columns (below), one column per axis
               key (named by the dotted key, e.g. ``"sinter.beta"``) and one
               per scalar summary field (flattened with dots, e.g.
-              ``"energy_fractions.rolling_friction"``), added as they appear.
+              ``"energy_fractions.rolling_friction"``), added as they appear;
+              ``reused_from`` for a run taken from another store (``--reuse``).
 ``attempts``  one row per start of a run: when, where, how it ended.
 ``checkpoints`` the last checkpoint of each run in progress (``--checkpoint-every``),
               zlib-compressed, gone once the run ends: a store copied to another
@@ -84,6 +85,10 @@ CREATE TABLE IF NOT EXISTS checkpoints (
 );
 """
 
+REUSED_COLUMN = "reused_from"
+"""The column of a run taken from another store (``grainsim sweep --reuse``): that store's
+directory, relative to this store's."""
+
 CARRIED_BYTES = 32 * 2**20
 """The largest checkpoint file a store carries, and the most a carried copy may expand to: a
 BCCA collision of ~2 x 23 000 grains (a checkpoint of 2 x 1024 grains is 1.5 MB, 0.4 MB
@@ -116,14 +121,23 @@ def _cell(value: Any) -> Any:
 class Store:
     """The SQLite results store of one sweep directory."""
 
-    def __init__(self, path: str | Path):
+    def __init__(self, path: str | Path, read_only: bool = False):
+        """Open (or create) the store at ``path``; ``read_only`` opens an existing one for reading
+        only, as another sweep's store that may be written meanwhile (``--reuse``)."""
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        if not read_only:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
         existed = self.path.exists()
         if existed and not self.path.is_file():
             raise InputError(f"{self.path}: is not a file; expected a results store")
+        if read_only and not existed:
+            raise InputError(f"{self.path}: no such file; expected a results store")
         try:
-            self.conn = sqlite3.connect(self.path, isolation_level=None, timeout=30.0)
+            if read_only:
+                self.conn = sqlite3.connect(f"{self.path.resolve().as_uri()}?mode=ro", uri=True,
+                                            isolation_level=None, timeout=30.0)
+            else:
+                self.conn = sqlite3.connect(self.path, isolation_level=None, timeout=30.0)
         except sqlite3.Error as exc:
             raise InputError(f"{self.path}: cannot open it ({exc}); expected a results store") from None
         try:
@@ -131,9 +145,10 @@ class Store:
             self.conn.execute("PRAGMA trusted_schema=OFF")
             if existed:
                 self._check_existing()
-            self.conn.execute("PRAGMA journal_mode=WAL")
-            self.conn.execute("PRAGMA synchronous=FULL")
-            self.conn.executescript(_SCHEMA)
+            if not read_only:
+                self.conn.execute("PRAGMA journal_mode=WAL")
+                self.conn.execute("PRAGMA synchronous=FULL")
+                self.conn.executescript(_SCHEMA)
             self._columns = self._table_columns()
             version = self.meta("schema_version")
             if version is None:
@@ -267,17 +282,22 @@ class Store:
                 (point_id, attempt + 1, now, host),
             )
 
-    def finish(self, point_id: str, outcome: dict, adopted: bool = False) -> None:
-        """Commit a finished run: summary, its columns, times; the attempt done (or adopted)."""
+    def finish(self, point_id: str, outcome: dict, adopted: bool = False, reused_from: str | None = None) -> None:
+        """Commit a finished run: summary, its columns, times; the attempt done (or adopted).
+
+        ``reused_from`` (with ``adopted``): the run is another store's, whose directory this
+        names (column ``reused_from``)."""
         summary = outcome["summary"]
         flat = flatten(summary)
-        reserved = set(FIXED_COLUMNS)
+        reserved = set(FIXED_COLUMNS) | {REUSED_COLUMN}
         axis = set(json.loads(self.conn.execute("SELECT params FROM runs WHERE point_id = ?", (point_id,)).fetchone()[0]))
         columns = {}
         for key, value in flat.items():
             if key in axis:
                 continue  # the axis column holds the value the point set
             columns[f"summary.{key}" if key in reserved else key] = value
+        if reused_from is not None:
+            columns[REUSED_COLUMN] = reused_from
         now = time.time()
         with self._transaction() as conn:
             self._ensure_columns(columns)
@@ -355,6 +375,11 @@ class Store:
 
     # -------------------------------------------------------------- reading
 
+    def done_row(self, point_id: str) -> dict | None:
+        """The row of ``point_id`` if its run is done, else None."""
+        row = self.conn.execute("SELECT * FROM runs WHERE point_id = ? AND status = 'done'", (point_id,)).fetchone()
+        return None if row is None else dict(row)
+
     def rows(self, status: str | None = None) -> list[dict]:
         query = "SELECT * FROM runs" + (" WHERE status = ?" if status else "") + " ORDER BY idx, point_id"
         return [dict(row) for row in self.conn.execute(query, (status,) if status else ())]
@@ -373,11 +398,11 @@ class Store:
         return out
 
 
-def open_store(directory: str | Path, must_exist: bool = False) -> Store:
+def open_store(directory: str | Path, must_exist: bool = False, read_only: bool = False) -> Store:
     path = Path(directory) / "results.sqlite"
-    if must_exist and not path.is_file():
+    if (must_exist or read_only) and not path.is_file():
         raise InputError(f"no sweep results in {directory} (no results.sqlite)")
-    return Store(path)
+    return Store(path, read_only=read_only)
 
 
 def json_column(store_path, row: dict, column: str, kind: type = dict):

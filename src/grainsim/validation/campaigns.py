@@ -19,7 +19,7 @@ import attrs
 
 from grainsim.sweeps.figures import Run, row_facts
 from grainsim.sweeps.spec import canonical_json
-from grainsim.sweeps.store import Store, json_column, open_store
+from grainsim.sweeps.store import REUSED_COLUMN, Store, json_column, open_store
 
 
 @attrs.frozen
@@ -81,6 +81,9 @@ class Entry:
     seconds: float | None
     """What the run cost: its ``cpu_seconds`` where its summary has them, else ``run_seconds``
     (its wall time in its worker, an upper bound when workers shared cores)."""
+    reused: bool = False
+    """The run was taken from another campaign's store (``grainsim sweep --reuse``): it cost
+    this campaign nothing."""
 
     @property
     def done(self) -> bool:
@@ -125,6 +128,7 @@ def _entry(campaign: str, row: dict, store_path: Path) -> Entry:
         status=row["status"], params=json_column(store_path, row, "params"), config=config,
         facts=row_facts(store_path, row, config), summary=summary,
         seconds=(summary or {}).get("cpu_seconds") or row["run_seconds"],
+        reused=row.get(REUSED_COLUMN) is not None,
     )
 
 

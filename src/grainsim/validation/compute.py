@@ -11,7 +11,12 @@ time step, hence the number of steps) cost about the same; a type's median
 prices its unfinished runs, and a type with no finished run yet is priced at
 its campaign's median (marked ``~``), or not at all if the campaign has none.
 Unfinished means pending or running (a running run counts whole); failed runs
-are not counted (``--retry-failed`` runs them again).
+are not counted (``--retry-failed`` runs them again). A point that several
+campaigns share (the sensitivity study's defaults are BCCA runs) runs once, as
+``grainsim sweep --reuse`` makes it: an unfinished run is not to go where
+another store has that point done, or lists it unfinished before (campaigns in
+name order), and a run taken from another store (``reused_from``) cost its
+campaign nothing and prices nothing (its own store has it).
 """
 
 from __future__ import annotations
@@ -36,7 +41,7 @@ class Prices:
     def __init__(self, entries: list[Entry]):
         by_type, by_campaign = defaultdict(list), defaultdict(list)
         for e in entries:
-            if e.done and e.seconds is not None:
+            if e.done and e.seconds is not None and not e.reused:
                 by_type[point_type(e)].append(e.seconds)
                 by_campaign[e.campaign].append(e.seconds)
         self.type = {k: statistics.median(v) for k, v in by_type.items()}
@@ -44,7 +49,7 @@ class Prices:
 
     def of(self, e: Entry) -> tuple[float | None, bool]:
         """(seconds, measured for its type) of a run: its own time when done."""
-        if e.done and e.seconds is not None:
+        if e.done and e.seconds is not None and not e.reused:
             return e.seconds, True
         if point_type(e) in self.type:
             return self.type[point_type(e)], True
@@ -55,16 +60,32 @@ def _unfinished(e: Entry) -> bool:
     return e.status in ("pending", "running")
 
 
+def runs_elsewhere(entries: list[Entry]) -> set[tuple[str, str]]:
+    """(campaign, point id) of the unfinished runs another campaign's store runs instead
+    (done there, or unfinished there and listed first)."""
+    done = {e.point_id for e in entries if e.done}
+    first: dict[str, str] = {}
+    elsewhere = set()
+    for e in entries:
+        if not _unfinished(e):
+            continue
+        owner = first.setdefault(e.point_id, e.campaign)
+        if e.point_id in done or owner != e.campaign:
+            elsewhere.add((e.campaign, e.point_id))
+    return elsewhere
+
+
 def _hours(seconds: float) -> str:
     return f"{seconds / 3600:.2f}"
 
 
-def cost(entries: list[Entry], prices: Prices) -> tuple[float, float, int]:
-    """(core-seconds spent, core-seconds to go, unfinished runs that could not be priced)."""
-    spent = sum(e.seconds or 0.0 for e in entries if e.done)
+def cost(entries: list[Entry], prices: Prices, elsewhere=frozenset()) -> tuple[float, float, int]:
+    """(core-seconds spent, core-seconds to go, unfinished runs that could not be priced);
+    ``elsewhere``: :func:`runs_elsewhere`, not to go."""
+    spent = sum(e.seconds or 0.0 for e in entries if e.done and not e.reused)
     to_go, unpriced = 0.0, 0
     for e in entries:
-        if _unfinished(e):
+        if _unfinished(e) and (e.campaign, e.point_id) not in elsewhere:
             seconds, _ = prices.of(e)
             if seconds is None:
                 unpriced += 1
@@ -79,6 +100,7 @@ def compute_markdown(campaigns: list[Campaign], figures: list[tuple[str, list[En
     if not entries:
         return "No campaign results yet."
     prices = Prices(entries)
+    elsewhere = runs_elsewhere(entries)
     types: dict[tuple, list[Entry]] = defaultdict(list)
     for e in entries:
         types[point_type(e)].append(e)
@@ -86,8 +108,8 @@ def compute_markdown(campaigns: list[Campaign], figures: list[tuple[str, list[En
     for key in sorted(types, key=lambda k: (k[0], str(k[1]), k[2] or 0.0)):
         group = types[key]
         median = prices.type.get(key)
-        left = sum(_unfinished(e) for e in group)
-        _, to_go, _ = cost(group, prices)
+        left = sum(_unfinished(e) and (e.campaign, e.point_id) not in elsewhere for e in group)
+        _, to_go, _ = cost(group, prices, elsewhere)
         mark = "" if median is not None else "~"
         price = median if median is not None else prices.campaign.get(key[0])
         type_rows.append([
@@ -98,7 +120,7 @@ def compute_markdown(campaigns: list[Campaign], figures: list[tuple[str, list[En
         ])
     campaign_rows, total_go, total_unpriced = [], 0.0, 0
     for c in campaigns:
-        spent, to_go, unpriced = cost(list(c.entries), prices)
+        spent, to_go, unpriced = cost(list(c.entries), prices, elsewhere)
         total_go += to_go
         total_unpriced += unpriced
         counts = c.counts()
@@ -109,7 +131,7 @@ def compute_markdown(campaigns: list[Campaign], figures: list[tuple[str, list[En
         if not used:
             figure_rows.append([label, "no campaign has its runs", "-", "-"])
             continue
-        spent, to_go, unpriced = cost(used, prices)
+        spent, to_go, unpriced = cost(used, prices, elsewhere)
         figure_rows.append([label, runs_done(used), _hours(spent), _hours(spent + to_go)
                             + (f" (+{unpriced} unpriced)" if unpriced else "")])
     remaining = (f"Projected time to finish every campaign on {WORKERS} workers: {_hours(total_go / WORKERS)} h"
