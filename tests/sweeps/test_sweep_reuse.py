@@ -131,3 +131,13 @@ def test_a_row_written_before_an_option_existed_is_the_run_at_its_default(tmp_pa
             store.conn.execute("UPDATE runs SET config = ? WHERE point_id = ?", (json.dumps(config), row["point_id"]))
     report, backend = run(spec, tmp_path / "out", reuse=[other])
     assert report.reused == 2 and backend.submitted == []
+
+
+@pytest.mark.parametrize("column, text", [("summary", "[1, 2]"), ("summary", "not json"), ("config", "{")])
+def test_a_row_grainsim_did_not_write_is_not_taken(tmp_path, other, column, text):
+    spec = sweep(tmp_path, "mine", [0.3])
+    victim = spec.points[0].point_id
+    with open_store(other) as store:
+        store.conn.execute(f"UPDATE runs SET {column} = ? WHERE point_id = ?", (text, victim))
+    report, backend = run(spec, tmp_path / "out", reuse=[other])
+    assert report.reused == 1 and backend.submitted == [victim]

@@ -62,9 +62,9 @@ class ReuseSources:
             if row is None:
                 continue
             wanted = wanted or load_config(point.config).digest()
-            if _identity(source.path, row) != wanted:
-                continue  # a row under this id with another config is a store edited by hand: not this run
-            summary = json_column(source.path, row, "summary")
+            summary = _result(source.path, row, wanted)
+            if summary is None:
+                continue
             _copy_run_directory(directory, self.out, point.point_id)
             store.finish(
                 point.point_id,
@@ -77,12 +77,16 @@ class ReuseSources:
         return False
 
 
-def _identity(store_path: Path, row: dict) -> str | None:
-    """The digest of the config a row ran, as this grainsim names configs: a row written before an
-    option existed holds no value for it, and is the run at its default (``added_option``)."""
+def _result(store_path: Path, row: dict, digest: str) -> dict | None:
+    """The summary of a row that ran the config of ``digest``, else None: a row under the point's
+    id with another config, or with JSON grainsim did not write, is a store edited by hand, not
+    this run. The row's config is loaded by this grainsim, so a row written before an option
+    existed (holding no value for it) is the run at its default (``added_option``)."""
     try:
-        return load_config(json_column(store_path, row, "config")).digest()
-    except ConfigError:
+        if load_config(json_column(store_path, row, "config")).digest() != digest:
+            return None
+        return json_column(store_path, row, "summary")
+    except (ConfigError, InputError):
         return None
 
 
