@@ -17,7 +17,9 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import choices  # noqa: E402
 import kernel_asm  # noqa: E402
+import numpy as np  # noqa: E402
 import phases  # noqa: E402
+import run_phases  # noqa: E402
 
 
 @pytest.mark.parametrize("sintered", [False, True], ids=["jkr", "sintered"])
@@ -49,3 +51,24 @@ def test_kernel_asm_finds_a_vectorised_loop_and_its_spills():
     (loop,) = kernel_asm.vector_loops(asm, None)
     assert loop == {"instructions": len(body), "vector": kernel_asm.VECTOR_LOOP, "stack_loads": 1, "stack_stores": 1,
                     "div_sqrt": 1}
+
+
+def test_run_phases_profiles_a_checkpointed_run(tmp_path):
+    """``run_phases.py`` on a run's checkpoint: the state it profiles is the checkpoint's, and
+    the run directory is left as it was."""
+    import grainsim
+
+    config = {"seed": 2, "scene": "collision", "run": {"max_time": 20.0},
+              "collision": {"velocity": 30.0, "gap": 0.5, "aggregates": [{"generator": "bcca", "grains": 16}]}}
+    grainsim.run(config, tmp_path / "run", checkpoint_every=10.0)
+    before = sorted((f.name, f.stat().st_mtime_ns) for f in (tmp_path / "run").iterdir())
+    result = run_phases.profile_run(tmp_path / "run", steps=20, repeats=1, block=504)
+    assert sorted((f.name, f.stat().st_mtime_ns) for f in (tmp_path / "run").iterdir()) == before
+    assert result["time_tn"] > 9.0   # the checkpoint's state, not the run's start
+    assert result["steps"] == 20 and result["cpu_us_per_step"] > 0
+    assert result["contacts_by_model"] == {"jkr": round(result["mean_contacts"])} and result["mixed_blocks"] == 0
+
+
+def test_block_mix_counts_blocks_where_two_models_hold_a_quarter():
+    models = np.array([0] * 8 + [0, 1] * 4 + [0] * 7 + [1])   # blocks of 8: pure, half and half, 1 of 8
+    assert run_phases.block_mix(models, 8) == {"contacts_by_model": {"0": 19, "1": 5}, "blocks": 3, "mixed_blocks": 1}

@@ -49,3 +49,24 @@ def test_config_runs_shortened(path, tmp_path):
     if "outcome" in s:
         assert s["outcome"] in ("sticking", "bouncing", "fragmentation")
     assert (tmp_path / "summary.json").exists() and (tmp_path / "config.resolved.yaml").exists()
+
+
+def test_run_takes_what_load_config_takes(tmp_path):
+    """``grainsim.run`` of a mapping or a YAML path loads and validates it first: a bad one is a
+    ConfigError naming the key, not an AttributeError from inside the run."""
+    from grainsim.errors import ConfigError, OutputError
+
+    data = shortened(ROOT / "pair_jkr.yaml")
+    data["run"]["max_time"] = 5
+    mapping = grainsim.run(data, out=tmp_path / "a")
+    path = tmp_path / "pair.yaml"
+    path.write_text(yaml.safe_dump(data))
+    from_file = grainsim.run(path)
+    assert mapping.summary["steps"] == from_file.summary["steps"] > 0
+    data["run"]["max_time"] = -1
+    with pytest.raises(ConfigError, match="max_time"):
+        grainsim.run(data)
+    data["run"]["max_time"] = 6
+    with pytest.raises(OutputError):
+        grainsim.run(data, out=tmp_path / "a")               # holds another config's results
+    assert grainsim.run(data, out=tmp_path / "a", overwrite=True).summary["steps"] > mapping.summary["steps"]

@@ -23,11 +23,12 @@ def load_config(source, overrides=None):
     return _load(source, overrides)
 
 
-def run(config, out=None, progress=False, checkpoint_every=None):
-    """Run a validated config to its end; returns a :class:`grainsim.api.Result`."""
+def run(config, out=None, progress=False, checkpoint_every=None, overwrite=False):
+    """Run a config to its end (a :class:`grainsim.config.Config`, or what :func:`load_config`
+    takes: a YAML path or a mapping); returns a :class:`grainsim.api.Result`."""
     from grainsim.api import run as _run
 
-    return _run(config, out=out, progress=progress, checkpoint_every=checkpoint_every)
+    return _run(config, out=out, progress=progress, checkpoint_every=checkpoint_every, overwrite=overwrite)
 
 
 __all__ = ["hookimpl", "load_config", "run", "__version__"]

@@ -263,7 +263,13 @@ def run(config, out=None, progress: bool = False, checkpoint_every: float | None
     writes ``out/checkpoint.npz`` that often, for :func:`resume`. ``out`` is
     locked while the run writes it, and may hold only this config's results
     unless ``overwrite`` (see :mod:`grainsim.outdir`). ``auto_threads``: the
-    threads ``run.threads: auto`` means (default: every core; a sweep worker: 1)."""
+    threads ``run.threads: auto`` means (default: every core; a sweep worker: 1).
+    ``config``: a :class:`grainsim.config.Config`, or a YAML path or mapping, loaded and
+    validated first."""
+    from grainsim.config import Config, load_config
+
+    if not isinstance(config, Config):
+        config = load_config(config)
     _check_checkpoint_every(config, checkpoint_every)
     if out is None:
         if checkpoint_every is not None:
