@@ -49,7 +49,10 @@ def test_shared_points_are_taken_from_the_other_store(tmp_path, other):
     taken = next(iter(shared))
     run_dir(other, taken).mkdir(parents=True)          # the other sweep's run directory goes along,
     (run_dir(other, taken) / "summary.json").write_text("{}")
-    (run_dir(other, taken) / "checkpoint.npz").write_bytes(b"of a life there")  # but not its life there
+    (run_dir(other, taken) / "checkpoint.npz").write_bytes(b"of a life there")  # but not its life there,
+    secret = tmp_path / "secret"
+    secret.write_text("a file of the machine")
+    (run_dir(other, taken) / "energy.csv").symlink_to(secret)                   # nor a link out of it
     before = digest(other / "results.sqlite")
     out = tmp_path / "mine_out"
     report, backend = run(spec, out, reuse=[other])
@@ -71,6 +74,7 @@ def test_shared_points_are_taken_from_the_other_store(tmp_path, other):
                 assert [a["status"] for a in store.attempts(point_id)] == ["done"]
     assert (run_dir(out, taken) / "summary.json").read_text() == "{}"
     assert not (run_dir(out, taken) / "checkpoint.npz").exists()
+    assert not (run_dir(out, taken) / "energy.csv").exists() and not (run_dir(out, taken) / "energy.csv").is_symlink()
     # resumed: everything is done, nothing taken or run again
     report, backend = run(spec, out, reuse=[other])
     assert (report.skipped_done, report.reused, backend.submitted) == (6, 0, [])

@@ -91,6 +91,12 @@ def _result(store_path: Path, row: dict, digest: str) -> dict | None:
 
 
 def _copy_run_directory(source: Path, out: Path, point_id: str) -> None:
+    """The other store's run directory, its files only: a symbolic link (which could name any
+    file of the machine) is not followed, and neither are ``LEFT_BEHIND``."""
     origin = run_dir(source, point_id)
-    if origin.is_dir():
-        shutil.copytree(origin, run_dir(out, point_id), dirs_exist_ok=True, ignore=shutil.ignore_patterns(*LEFT_BEHIND))
+    if origin.is_dir() and not origin.is_symlink():
+        shutil.copytree(origin, run_dir(out, point_id), dirs_exist_ok=True, ignore=_left_behind)
+
+
+def _left_behind(directory, names) -> list[str]:
+    return [name for name in names if name in LEFT_BEHIND or os.path.islink(os.path.join(directory, name))]
