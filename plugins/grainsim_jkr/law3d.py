@@ -138,15 +138,15 @@ def common_turn(ri, rj, nc, n1, n2, zeta):
 
 
 @jit(inline="always")
-def spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, twist):
+def spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, phi):
     """(f, m1, m2): the force on grain i and the torques of the rolling, sliding and twisting
-    springs, minus the gradient of their energy (module docstring); v, zeta and twist are
-    these pointers' (:func:`displacements`)."""
+    springs, minus the gradient of their energy (module docstring); v, zeta and the twist
+    angle phi are these pointers' (:func:`displacements`)."""
     rstar = cs[RSTAR, k]
     kr = cs[KR, k] * rstar * rstar
     roll = scale(kr, cross(n1, n2))
     f, m1, m2 = sliding_force(cs[KT, k], ri, rj, dist, nc, n1, n2, v, zeta)
-    ft, mt1, mt2 = twisting_force(cs[KTW, k], dist, nc, t1, t2, twist)
+    ft, mt1, mt2 = twisting_force(cs[KTW, k], dist, nc, t1, t2, phi)
     return add(f, ft), add(sub(m1, roll), mt1), add(add(m2, roll), mt2)
 
 
@@ -199,8 +199,8 @@ def force_at(md, cs, k, delta, ri, rj, dist, nc, n1, n2, t1, t2):
         t1 = turn_about(t1, nc, math.cos(turn), math.sin(turn))
         led[L_TWIST] += cs[KTW, k] * PHI_C * (abs(phi) - PHI_C)
         cut = 1
-        twist = twist_angle(nc, t1, t2)
-    f, m1, m2 = spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, twist)
+        phi = twist_angle(nc, t1, t2)[0]
+    f, m1, m2 = spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, phi)
     return combine(1.0, f, fn, nc), m1, m2, cut, n1, n2, t1, t2, 0
 
 
@@ -223,15 +223,18 @@ def steady_force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2):
     y, converged = newton_step(d, y2)
     xi = scale(cs[RSTAR, k], add(n1, n2))
     v, zeta = sliding_displacement(ri, rj, nc, n1, n2)
-    phi, s, c, small = small_twist_angle(nc, t1, t2)
+    phi, _, _, small = small_twist_angle(nc, t1, t2)
+    # The springs' tests on the squares, as in 2D: no square roots in the vectorised loop.
+    xi_c = md[0][P_XI_C]
+    u_c = cs[UTC, k]
     handled = (
         (delta >= -cs[DC, k]) & converged
         & (y0 > Y_CRIT * (1.0 + 1e-9)) & (y1 >= Y_CRIT) & (y2 >= Y_CRIT) & (y >= Y_CRIT)
-        & (norm(xi) <= md[0][P_XI_C]) & (norm(zeta) <= cs[UTC, k]) & small & (abs(phi) <= PHI_C)
+        & (dot(xi, xi) <= xi_c * xi_c) & (dot(zeta, zeta) <= u_c * u_c) & small & (abs(phi) <= PHI_C)
     )
     y3 = y * y * y
     fn = 4.0 * cs[FC, k] * (y3 * y3 - y3)
-    f, m1, m2 = spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, (phi, s, c))
+    f, m1, m2 = spring_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, v, zeta, phi)
     return combine(1.0, f, fn, nc), m1, m2, handled, y
 
 

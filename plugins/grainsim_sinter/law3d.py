@@ -130,16 +130,16 @@ def neck_force(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever):
     if e_ss >= e_neck or e_st >= e_neck or e_sr >= e_neck or e_tw >= e_neck:
         book_break(md[1], e_ss, e_st, e_sr, e_tw)
         return ZERO, ZERO, ZERO, 0, n1, n2, t1, t2, 1
-    f, m1, m2 = neck_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, u, v, zeta, theta, twist, radius_lever)
+    f, m1, m2 = neck_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, u, v, zeta, theta, twist[0], radius_lever)
     return f, m1, m2, 0, n1, n2, t1, t2, 0
 
 
 @jit(inline="always")
-def neck_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, u, v, zeta, theta, twist, radius_lever):
+def neck_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, u, v, zeta, theta, phi, radius_lever):
     """(f, m1, m2) of neck k from its displacements (:func:`displacements`)."""
     h1, h2 = levers(cs, k, ri, rj, radius_lever)
     f, m1, m2 = sliding_force(cs[KST, k], h1, h2, dist, nc, n1, n2, v, zeta)
-    ft, mt1, mt2 = twisting_force(cs[KTW, k], dist, nc, t1, t2, twist)
+    ft, mt1, mt2 = twisting_force(cs[KTW, k], dist, nc, t1, t2, phi)
     bend = scale(cs[KSR, k], theta)
     f = combine(1.0, add(f, ft), -cs[KSS, k] * u, nc)
     return f, add(add(m1, mt1), bend), sub(add(m2, mt2), bend)
@@ -174,12 +174,12 @@ def steady_neck(md, cs, k, ri, rj, dist, nc, n1, n2, t1, t2, radius_lever):
     theta = scale(theta_b / s if s > 0.0 else 1.0, axis)
     h1, h2 = levers(cs, k, ri, rj, radius_lever)
     v, zeta = sliding_displacement(h1, h2, nc, n1, n2)
-    phi, ts, tc, small = small_twist_angle(nc, t1, t2)
+    phi, _, _, small = small_twist_angle(nc, t1, t2)
     u = dist - cs[L0, k]
     e_ss, e_st, e_sr, e_tw = mode_energies(cs, k, u, zeta, theta_b, phi)
     e_neck = cs[ENECK, k]
     handled = (half <= 0.05) & small & (e_ss < e_neck) & (e_st < e_neck) & (e_sr < e_neck) & (e_tw < e_neck)
-    f, m1, m2 = neck_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, u, v, zeta, theta, (phi, ts, tc), radius_lever)
+    f, m1, m2 = neck_forces(cs, k, ri, rj, dist, nc, n1, n2, t1, t2, u, v, zeta, theta, phi, radius_lever)
     return f, m1, m2, handled, 0.0
 
 

@@ -41,26 +41,49 @@ def small_twist_angle(nc, t1, t2):
     laws (LLVM vectorises no loop with a libm call): phi = atan(S / C) by its series to x^11,
     ``small`` when C > 0 and |S| <= SMALL_TWIST C. There the series' remainder is below
     x^12 / 13 < 5e-21 of phi, far below a rounding: phi is atan2's to a few ulp (tested);
-    elsewhere phi means nothing and ``small`` is False."""
+    elsewhere phi means nothing and ``small`` is False. The series by Estrin's scheme in u = x^2,
+    (1 - u / 3) + u^2 ((1 / 5 - u / 7) + u^2 (1 / 9 - u / 11)): three products and sums deep
+    after u instead of Horner's five, on the steady loop's longest chain."""
     s, c = twist_sides(nc, t1, t2)
     x = s / c
-    x2 = x * x
-    phi = x * (1.0 - x2 * (1.0 / 3.0 - x2 * (0.2 - x2 * (1.0 / 7.0 - x2 * (1.0 / 9.0 - x2 * (1.0 / 11.0))))))
+    u = x * x
+    u2 = u * u
+    phi = x * ((1.0 - u * (1.0 / 3.0)) + u2 * ((0.2 - u * (1.0 / 7.0)) + u2 * (1.0 / 9.0 - u * (1.0 / 11.0))))
     return phi, s, c, abs(s) <= SMALL_TWIST * c
 
 
 @jit(inline="always")
-def twisting_force(ktw, dist, nc, t1, t2, twist):
+def twisting_force(ktw, dist, nc, t1, t2, phi):
     """(f, m1, m2): the force on grain i and the torques on i and j of U = 1/2 ktw phi^2, its
-    exact gradient: dU = ktw phi (C dS - S dC) / (S^2 + C^2), with ``twist`` = (phi, S, C) of
-    these pointers (:func:`twist_angle`; the caller has it already: atan2 is the costliest
-    operation of a 3D contact)."""
-    phi, s, c = twist
-    w = ktw * phi / (s * s + c * c)
-    g1 = combine(w * c, cross(t2, nc), -w * s, perpendicular(t2, nc))
-    g2 = combine(w * c, cross(nc, t1), -w * s, perpendicular(t1, nc))
-    gn = combine(w * c, cross(t1, t2), w * s, combine(dot(t1, nc), t2, dot(t2, nc), t1))
-    return scale(-1.0 / dist, perpendicular(gn, nc)), scale(-1.0, cross(t1, g1)), scale(-1.0, cross(t2, g2))
+    exact gradient, with ``phi`` these pointers' angle (:func:`twist_angle`; the caller has it
+    already: atan2 is the costliest operation of a 3D contact).
+
+    In closed form: with a, b the parts of t1, t2 perpendicular to nc, alpha = t1 . nc,
+    beta = t2 . nc, A = |a|^2 = |t1|^2 - alpha^2 and B likewise,
+
+        m1 = ktw phi ((1 + alpha^2 / A) nc - (alpha / A) t1),
+        m2 = -ktw phi ((1 + beta^2 / B) nc - (beta / B) t2),
+        f = ktw phi ((beta / B) nc x t2 - (alpha / A) nc x t1) / dist.
+
+    From dU = ktw phi (C dS - S dC) / (S^2 + C^2) (S, C of :func:`twist_sides`): the torque on
+    i, -t1 x dU/dt1, is ktw phi nc - w alpha (C b - S nc x b), w = ktw phi / (S^2 + C^2), and
+    C b - S nc x b is b turned back by phi about nc, times |a| |b|: B a; S^2 + C^2 = A B. So
+    m1 = ktw phi (nc - (alpha / A) a), likewise m2, and f = nc x (m1 + m2) / dist (no torque
+    about nc is left over, and the angular momentum is kept). 56 products and one division
+    against the chain rule's 97 and two (dS, dC by components), and everything but the last
+    products by ktw phi runs beside the angle's series and division, which it does not wait on."""
+    alpha = dot(t1, nc)
+    beta = dot(t2, nc)
+    a2 = dot(t1, t1) - alpha * alpha
+    b2 = dot(t2, t2) - beta * beta
+    inv = 1.0 / (a2 * b2)
+    ua = alpha * b2 * inv
+    ub = beta * a2 * inv
+    e1 = combine(1.0 + ua * alpha, nc, -ua, t1)
+    e2 = combine(ub, t2, -(1.0 + ub * beta), nc)
+    ef = combine(ub, cross(nc, t2), -ua, cross(nc, t1))
+    k = ktw * phi
+    return scale(k * (1.0 / dist), ef), scale(k, e1), scale(k, e2)
 
 
 @jit(inline="always")
@@ -75,7 +98,8 @@ def sliding_displacement(h1, h2, nc, n1, n2):
 @jit(inline="always")
 def sliding_force(ks, h1, h2, dist, nc, n1, n2, v, zeta):
     """(f, m1, m2) of U = 1/2 ks |zeta|^2 (:func:`sliding_displacement`), its exact gradient:
-    dU/dn1 = ks h1 zeta, dU/dn2 = -ks h2 zeta, dU/dnc = -ks (v . nc) zeta."""
+    dU/dn1 = ks h1 zeta, dU/dn2 = -ks h2 zeta, dU/dnc = -ks (v . nc) zeta. Times 1 / dist
+    rather than over dist: the kernel's geometry has that division already (LLVM keeps one)."""
     m1 = scale(-ks * h1, cross(n1, zeta))
     m2 = scale(ks * h2, cross(n2, zeta))
-    return scale(ks * dot(v, nc) / dist, zeta), m1, m2
+    return scale(ks * dot(v, nc) * (1.0 / dist), zeta), m1, m2

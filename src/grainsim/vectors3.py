@@ -135,12 +135,18 @@ def small_turn(w, dt):
 
 @jit(inline="always")
 def turned(q, w, c, sw):
-    """The unit quaternion (c, sw w) times q, renormalised."""
+    """The unit quaternion (c, sw w) times q, renormalised.
+
+    Both factors are unit to a few roundings (the state's quaternions are normalised when it is
+    made, and every step renormalises them), so the product's squared norm is 1 + e with e of
+    order 1e-16, and 1 / sqrt(1 + e) = 1 - e / 2 + 3 e^2 / 8 - ...: the first two terms (one
+    Newton step of 1 / sqrt from 1) are it to 1e-32, and spare the grain pass's loop a square
+    root and a division behind each other (its longest chain)."""
     dw, dx, dy, dz = c, sw * w[0], sw * w[1], sw * w[2]
     qw, qx, qy, qz = q
     nw = dw * qw - dx * qx - dy * qy - dz * qz
     nx = dw * qx + dx * qw + dy * qz - dz * qy
     ny = dw * qy - dx * qz + dy * qw + dz * qx
     nz = dw * qz + dx * qy - dy * qx + dz * qw
-    inv = 1.0 / math.sqrt(nw * nw + nx * nx + ny * ny + nz * nz)
+    inv = 1.5 - 0.5 * (nw * nw + nx * nx + ny * ny + nz * nz)
     return nw * inv, nx * inv, ny * inv, nz * inv
