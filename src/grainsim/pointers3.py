@@ -41,14 +41,11 @@ def small_twist_angle(nc, t1, t2):
     laws (LLVM vectorises no loop with a libm call): phi = atan(S / C) by its series to x^11,
     ``small`` when C > 0 and |S| <= SMALL_TWIST C. There the series' remainder is below
     x^12 / 13 < 5e-21 of phi, far below a rounding: phi is atan2's to a few ulp (tested);
-    elsewhere phi means nothing and ``small`` is False. The series by Estrin's scheme in u = x^2,
-    (1 - u / 3) + u^2 ((1 / 5 - u / 7) + u^2 (1 / 9 - u / 11)): three products and sums deep
-    after u instead of Horner's five, on the steady loop's longest chain."""
+    elsewhere phi means nothing and ``small`` is False."""
     s, c = twist_sides(nc, t1, t2)
     x = s / c
-    u = x * x
-    u2 = u * u
-    phi = x * ((1.0 - u * (1.0 / 3.0)) + u2 * ((0.2 - u * (1.0 / 7.0)) + u2 * (1.0 / 9.0 - u * (1.0 / 11.0))))
+    x2 = x * x
+    phi = x * (1.0 - x2 * (1.0 / 3.0 - x2 * (0.2 - x2 * (1.0 / 7.0 - x2 * (1.0 / 9.0 - x2 * (1.0 / 11.0))))))
     return phi, s, c, abs(s) <= SMALL_TWIST * c
 
 
