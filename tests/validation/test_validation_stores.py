@@ -155,3 +155,24 @@ def test_a_point_two_campaigns_share_is_priced_once(tmp_path):
     # sensitivity: 30 m/s seeds 1, 2 done (200 s), the reused run costs nothing; to go: 30 m/s seed 3 only
     assert cost(sensitivity, prices, elsewhere) == (200.0, 100.0, 0)
     assert cost(bcca, prices, elsewhere) == (200.0, 100.0, 0)   # its seed 3 runs there
+
+
+def test_the_projection_at_cpu_times(tmp_path):
+    """Beside the projection at each run's cost (CPU time where kept, else wall time), the same at
+    the CPU times alone: what two cores given to the campaigns would take."""
+    from grainsim.validation.campaigns import find_campaigns
+    from grainsim.validation.compute import compute_markdown
+
+    def summary_of(config):
+        summary = bcca_summary(config)
+        summary["cpu_seconds"] = {1: 3600.0, 2: 7200.0}.get(config["seed"])
+        return summary
+
+    axes = {"seed": [1, 2, 3, 4, 5], "sinter.beta": [0.7], "collision.velocity": [10.0]}
+    make_campaign(tmp_path / "validation", "bcca", axes, summary_of, pending=lambda c: c["seed"] > 3)
+    campaigns, _ = find_campaigns(tmp_path / "validation")
+    text = compute_markdown(campaigns, [])
+    # costs 3600, 7200 and (wall) 100 s: median 3600, two runs to go on two workers: 1 h
+    assert "Projected time to finish every campaign on 2 workers: 1.00 h." in text
+    # CPU times 3600 and 7200: median 5400 s = 90 min
+    assert "bcca bcca 0.7: 90.0 min (2 runs)" in text and "would take 1.50 h on 2 cores" in text

@@ -81,6 +81,8 @@ class Entry:
     seconds: float | None
     """What the run cost: its ``cpu_seconds`` where its summary has them, else ``run_seconds``
     (its wall time in its worker, an upper bound when workers shared cores)."""
+    cpu_seconds: float | None = None
+    """The run's ``cpu_seconds`` alone (None where its summary has none)."""
     reused: bool = False
     """The run was taken from another campaign's store (``grainsim sweep --reuse``): it cost
     this campaign nothing."""
@@ -128,6 +130,7 @@ def _entry(campaign: str, row: dict, store_path: Path) -> Entry:
         status=row["status"], params=json_column(store_path, row, "params"), config=config,
         facts=row_facts(store_path, row, config), summary=summary,
         seconds=(summary or {}).get("cpu_seconds") or row["run_seconds"],
+        cpu_seconds=(summary or {}).get("cpu_seconds"),
         reused=row.get(REUSED_COLUMN) is not None,
     )
 

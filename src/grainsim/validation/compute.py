@@ -36,16 +36,27 @@ def point_type(e: Entry) -> tuple:
 
 
 class Prices:
-    """Median seconds per point type and per campaign, from the finished runs."""
+    """Median seconds per point type and per campaign, from the finished runs (``cpu``: from
+    the runs whose CPU time was kept, and by it)."""
 
-    def __init__(self, entries: list[Entry]):
+    def __init__(self, entries: list[Entry], cpu: bool = False):
         by_type, by_campaign = defaultdict(list), defaultdict(list)
         for e in entries:
-            if e.done and e.seconds is not None and not e.reused:
-                by_type[point_type(e)].append(e.seconds)
-                by_campaign[e.campaign].append(e.seconds)
+            seconds = e.cpu_seconds if cpu else e.seconds
+            if e.done and seconds is not None and not e.reused:
+                by_type[point_type(e)].append(seconds)
+                by_campaign[e.campaign].append(seconds)
+        self.counts = {k: len(v) for k, v in by_type.items()}
         self.type = {k: statistics.median(v) for k, v in by_type.items()}
         self.campaign = {k: statistics.median(v) for k, v in by_campaign.items()}
+
+    def of_cpu(self, e: Entry) -> float | None:
+        """A run's price at these (CPU) medians: its type's, else its campaign's, else all's."""
+        if point_type(e) in self.type:
+            return self.type[point_type(e)]
+        if e.campaign in self.campaign:
+            return self.campaign[e.campaign]
+        return statistics.median(self.type.values()) if self.type else None
 
     def of(self, e: Entry) -> tuple[float | None, bool]:
         """(seconds, measured for its type) of a run: its own time when done."""
@@ -139,6 +150,7 @@ def compute_markdown(campaigns: list[Campaign], figures: list[tuple[str, list[En
                  + ".")
     return "\n\n".join([
         remaining,
+        _cpu_projection(entries, elsewhere),
         table(["campaign", "aggregates", "beta", "runs done", "median run (min)", f"runs per hour on {WORKERS} workers",
                "runs to go", f"hours to go on {WORKERS} workers"], type_rows, "lllrrrrr"),
         table(["campaign", "runs", "failed", "core-hours spent", "core-hours to go", f"hours to go on {WORKERS} workers"],
@@ -146,3 +158,17 @@ def compute_markdown(campaigns: list[Campaign], figures: list[tuple[str, list[En
         "Core-hours per figure (a run that several figures use counts in each):",
         table(["figure", "runs", "core-hours spent", "core-hours in all"], figure_rows, "llrr"),
     ])
+
+
+def _cpu_projection(entries: list[Entry], elsewhere) -> str:
+    """The same projection at the CPU time of the runs that kept it: what two cores given to the
+    campaigns alone would take (the wall times of shared cores are up to several times more)."""
+    prices = Prices(entries, cpu=True)
+    if not prices.type:
+        return "No finished run has its CPU time yet."
+    to_go = sum(prices.of_cpu(e) or 0.0 for e in entries if _unfinished(e) and (e.campaign, e.point_id) not in elsewhere)
+    types = ", ".join(f"{c} {g} {'-' if b is None else f'{b:g}'}: {prices.type[(c, g, b)] / 60:.1f} min ({n} runs)"
+                      for (c, g, b), n in sorted(prices.counts.items(), key=lambda kv: (kv[0][0], str(kv[0][1]), kv[0][2] or 0.0)))
+    return (f"At the CPU time of the runs that kept it (median per point type: {types}; a type without one at its "
+            f"campaign's, or at all these runs' median), every campaign would take {_hours(to_go / WORKERS)} h on "
+            f"{WORKERS} cores given to the campaigns alone.")
