@@ -39,7 +39,7 @@ from grainsim.kernel.clock import (
 )
 from grainsim.kernel.neighbours import build_pairs, in_contact
 from grainsim.pointers import rotate
-from grainsim.state import FORCE_BLOCK
+from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, PACKED, PACKED_ROWS
 from grainsim.kernel.status import CONTACTS_FULL, GRAIN_CONTACTS_FULL, NON_FINITE, OK, PAIRS_FULL
 
 # <generated:imports>
@@ -56,6 +56,10 @@ NO_TAG = np.int64(0)
 G_DIST, G_NCX, G_NCY, G_N1X, G_N1Y, G_N2X, G_N2Y, G_RI, G_RJ, G_COLUMNS = range(10)
 S_FN, S_FT, S_M1, S_M2, HANDLED, S_VALUE, S_LOSS, S_N1X, S_N1Y, S_N2X, S_N2Y = range(11)
 CUT = 2.0  # csteady[HANDLED]: handled, with a spring cut
+# A minority's packed rows (PACKED columns each) in cgeom's flat view, from PACK: its geometry
+# (rows G_DIST..G_RJ), its outputs (rows P_OUT + S_FN..S_N2Y), its slots (rows PACKED_ROWS + slot).
+PACK = GEOMETRY_ROWS * FORCE_BLOCK
+P_OUT = G_COLUMNS
 
 
 @jit(inline="always")
@@ -118,6 +122,8 @@ def steady_book(mdata, mid, loss):
 MINORITY = 4
 """A model with fewer than 1 / MINORITY of a block's contacts, or a ``steady_plain`` law that
 declined fewer than that, gets a loop over those contacts' columns only (see :func:`steady_forces`)."""
+if FORCE_BLOCK // MINORITY > PACKED or P_OUT + S_N2Y + 1 > PACKED_ROWS:
+    raise ValueError("a minority's packed rows do not fit grainsim.state.PACKED, PACKED_ROWS")
 
 ROLLING = 16
 """A block in which more than 1 / ROLLING of the contacts are due a spring cut (their model's
