@@ -47,7 +47,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "1b8c57d40e770cdd4f122e4816cd58f8", "collision": "f08cb1e2a42c938b282234534ee30df9"}
+KERNELS = {"pair": "e6796e6424e1899067a886b5735c83a8", "collision": "201dd774e110eda23fa94c3a6f6bd437"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

@@ -10,7 +10,7 @@ on disk, so a scene's kernel is compiled once per combination of models.
 Arrays (see :class:`grainsim.state.State`): grains ``pos, vel, frc (N, 2)``,
 ``phi, omega, trq, radius, mass, inertia (N,)``; contacts ``ci, cj, cmodel
 (C,)``, ``cptr (C, 4)`` body-frame pointers (n1x, n1y, n2x, n2y), ``cstate (S, C)``
-slot-major; scratch of the force passes ``cpend (C,)``, ``cgeom (10, B)``,
+slot-major; scratch of the force passes ``cpend (C,)``, ``cgeom (R, B)`` (``state.geometry_rows``),
 ``csteady (11, B)`` (B contacts per block); per-grain contact lists ``gcont (N, MAXC)``, ``gn (N,)``; neighbour list ``nli,
 nlj (L,)`` and ``posref (N, 2)``; ``counts`` = [contacts, pairs, steps];
 ``mdata`` one data tuple per model, ``(params, ledger, elastic, *extra)``.
@@ -154,8 +154,10 @@ def steady_forces(mdata, cmodel, cstate, cgeom, csteady, start, stop, present):
     With several models, a model's loop runs over every contact of the block,
     masked (vectorised: it costs the whole block whatever the model's share),
     unless the model holds fewer than 1 / MINORITY of them: then it runs over
-    their columns only (listed in the int64 view of ``cgeom``'s last row; not
-    vectorised). Either way each contact's numbers are the same. A sintered
+    their columns only (listed in the int64 view of ``cgeom``'s row G_COLUMNS):
+    their inputs gathered into packed rows of ``cgeom`` (from PACK), the law over
+    those (vectorised), its outputs scattered back. Either way each contact's
+    numbers are the same. A sintered
     collision is the case: the JKR contacts that form after necks break are 1-2
     % of the contacts, yet sit in nearly every block (measured: 2 x 1024,
     beta 0.7, 30 m/s, 10-44 of 2040 contacts, in 4-5 of the 5 blocks).
