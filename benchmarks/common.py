@@ -51,6 +51,23 @@ def contact_pass_args(s, mdata) -> tuple:
             s.csteady, s.gcont, s.gn, s.nli, s.nlj, s.counts, s.clock, mdata)
 
 
+def from_checkpoint(directory, profile: bool = False):
+    """(config, sim, snapshot): the scene of a run's results directory (``config.resolved.yaml``)
+    with the state of its ``checkpoint.npz`` restored, and that state as a snapshot."""
+    from pathlib import Path
+
+    from grainsim import checkpoint
+    from grainsim.config import load_config
+
+    config = load_config(Path(directory) / "config.resolved.yaml")
+    saved = checkpoint.read(Path(directory) / "checkpoint.npz", config.digest())
+    sim, _ = prepare(config, profile=profile)
+    record = saved.record(sim)
+    snapshot = (record.state, record.ledger, record.extras)
+    sim.restore_snapshot(snapshot)
+    return config, sim, snapshot
+
+
 def skip_to_contact(sim, gap_steps: int | None = None):
     """Advance until the two aggregates touch (first inter-aggregate contact), so the
     timed steps include a collision rather than free flight."""

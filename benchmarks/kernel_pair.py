@@ -1,7 +1,7 @@
 """Two 2D kernels on the same state in one process: the contact pass and whole steps, in turns.
 
     python benchmarks/kernel_pair.py --other FILE [--sintered] [--grains 1024] [--after 300] [--calls 50]
-                                     [--rounds 300] [--steps 1000] [--pairs 20]
+                                     [--rounds 300] [--steps 1000] [--pairs 20] [--run RUN_DIR]
 
 ``FILE``: a generated JKR (``--sintered``: sintered) kernel module of another tree (what that tree's
 ``sim.kernel.__file__`` names in its kernel cache, ``grainsim.kernel.codegen.cache_dir()``),
@@ -11,7 +11,9 @@ whether they end bit for bit alike; then ``--rounds`` rounds of ``--calls`` cont
 passes of each kernel (the order alternating) and ``--pairs`` pairs of ``--steps``
 steps from the same state. CPU time (thread time); the ratio this tree / other is the
 median of the per-round (per-pair) ratios, with its quartiles: the host's speed moves
-by up to 1.7x within seconds, the ratios of neighbouring rounds much less.
+by up to 1.7x within seconds, the ratios of neighbouring rounds much less. ``--run``: the
+scene and state of a run's checkpoint instead (a results directory, as for
+``run_phases.py``; ``FILE`` then that scene's kernel).
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ import time
 
 import numpy as np
 
-from common import contact_pass_args, machine, prepare, skip_to_contact, standard_config
+from common import contact_pass_args, from_checkpoint, machine, prepare, skip_to_contact, standard_config
 
 
 def load_module(path: str):
@@ -54,12 +56,16 @@ def main():
     p.add_argument("--rounds", type=int, default=300)
     p.add_argument("--steps", type=int, default=1000)
     p.add_argument("--pairs", type=int, default=20)
+    p.add_argument("--run", help="a run's results directory: its checkpoint's state")
     args = p.parse_args()
     other = load_module(args.other)
-    sim, _ = prepare(standard_config(args.sintered, args.grains))
+    if args.run:
+        sim = from_checkpoint(args.run)[1]
+    else:
+        sim, _ = prepare(standard_config(args.sintered, args.grains))
+        skip_to_contact(sim)
+        sim.advance(args.after)
     this = sim.kernel
-    skip_to_contact(sim)
-    sim.advance(args.after)
     s, md = sim.state, sim.mdata
     n = s.n_contacts
     saved = sim.snapshot()

@@ -26,12 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
-from common import machine
+from common import from_checkpoint, machine
 from window_phases import window_profile
 
-from grainsim import checkpoint
-from grainsim.api import prepare
-from grainsim.config import load_config
 from grainsim.kernel.clock import restart
 from grainsim.kernel.template import MINORITY
 from grainsim.state import FORCE_BLOCK
@@ -48,12 +45,7 @@ def block_mix(models: np.ndarray, block: int) -> dict:
 
 
 def profile_run(directory: Path, steps: int, repeats: int, block: int) -> dict:
-    config = load_config(directory / "config.resolved.yaml")
-    saved = checkpoint.read(directory / "checkpoint.npz", config.digest())
-    sim, _ = prepare(config, profile=True)
-    record = saved.record(sim)
-    snapshot = (record.state, record.ledger, record.extras)
-    sim.restore_snapshot(snapshot)
+    config, sim, snapshot = from_checkpoint(directory, profile=True)
     names = [m.name for m, _ in sim.scene.models]
     mix = block_mix(np.asarray(sim.contact_models()), block)
     mix["contacts_by_model"] = {names[int(k)]: v for k, v in mix["contacts_by_model"].items()}
