@@ -49,9 +49,8 @@ PACKED = FORCE_BLOCK // 4
 (grainsim.kernel.template.MINORITY, at least 4) has its contacts' law inputs and outputs
 copied into packed rows, so that its law runs over contiguous columns (vectorised)."""
 
-PACKED_ROWS = 9 + 11
-"""Packed rows of a model's inputs and outputs besides its slots: ri, rj, dist, nc, n1, n2,
-and the rows of ``csteady`` but the packed slots (grainsim.kernel.codegen)."""
+PACKED_ROWS = 9
+"""Packed rows of a model's geometry in ``cgeom`` (ri, rj, dist, nc, n1, n2), before its slots'."""
 
 
 def geometry_rows(n_slots: int) -> int:
@@ -60,7 +59,7 @@ def geometry_rows(n_slots: int) -> int:
     return GEOMETRY_ROWS + -(-(PACKED_ROWS + n_slots) * PACKED // FORCE_BLOCK)
 
 
-STEADY_ROWS = 11
+STEADY_ROWS = 11 + -(-11 * PACKED // FORCE_BLOCK)
 """Rows of ``csteady``: fn, ft, m1, m2, handled (0.0: no, 1.0: yes, 2.0: yes, with a spring
 cut), the steady slot's value, the energy the cut dissipated, the world pointers n1, n2
 after the cut."""

@@ -139,10 +139,10 @@ def _steady_loops(models) -> list[str]:
                 "    for c in range(few):",
                 "        k = np.uint64(c)",
                 f"        {outputs} = steady_force_{i}(mdata[{i}], cs, k, {PACKED_ARGUMENTS})",
-                *[f"        geom[PACK + (P_OUT + {row}) * PACKED + c] = {value}" for row, value in rows.items()],
+                *[f"        steady[P_OUT + {row} * PACKED + c] = {value}" for row, value in rows.items()],
                 "    for c in range(few):",
                 "        b = columns[c]",
-                *[f"        steady[{row} * FORCE_BLOCK + b] = geom[PACK + (P_OUT + {row}) * PACKED + c]" for row in rows],
+                *[f"        steady[{row} * FORCE_BLOCK + b] = steady[P_OUT + {row} * PACKED + c]" for row in rows],
                 "else:",
                 *_indented(otherwise, 1),
             ]

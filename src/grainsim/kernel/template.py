@@ -59,7 +59,7 @@ CUT = 2.0  # csteady[HANDLED]: handled, with a spring cut
 # A minority's packed rows (PACKED columns each) in cgeom's flat view, from PACK: its geometry
 # (rows G_DIST..G_RJ), its outputs (rows P_OUT + S_FN..S_N2Y), its slots (rows PACKED_ROWS + slot).
 PACK = GEOMETRY_ROWS * FORCE_BLOCK
-P_OUT = G_COLUMNS
+P_OUT = (S_N2Y + 1) * FORCE_BLOCK
 
 
 @jit(inline="always")
@@ -122,7 +122,7 @@ def steady_book(mdata, mid, loss):
 MINORITY = 4
 """A model with fewer than 1 / MINORITY of a block's contacts, or a ``steady_plain`` law that
 declined fewer than that, gets a loop over those contacts' columns only (see :func:`steady_forces`)."""
-if FORCE_BLOCK // MINORITY > PACKED or P_OUT + S_N2Y + 1 > PACKED_ROWS:
+if FORCE_BLOCK // MINORITY > PACKED or G_COLUMNS > PACKED_ROWS:
     raise ValueError("a minority's packed rows do not fit grainsim.state.PACKED, PACKED_ROWS")
 
 ROLLING = 16
