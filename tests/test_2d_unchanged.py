@@ -22,8 +22,7 @@ when the steady pass came to index contacts unsigned and to take the distances i
 their own, and the sums to test ``handled`` once (the same operations in the same order), and
 again when the steady pass's gathers came to index flat views of ``pos``, ``rot`` and ``cptr``
 (the same loads), and the steady loops to store the new steady slot, which the sums stored
-(the same stores), and again when a model with few of a block's contacts came to run its
-law over packed copies of their inputs (the same arithmetic per contact); the run digests were kept: the serial kernel's numbers did not move (checked on the AMD EPYC host,
+(the same stores); the run digests were kept: the serial kernel's numbers did not move (checked on the AMD EPYC host,
 ``znver3``, which RUNS_CPUS names).
 """
 
@@ -47,7 +46,7 @@ CONFIGS = {
     },
 }
 
-KERNELS = {"pair": "e6796e6424e1899067a886b5735c83a8", "collision": "201dd774e110eda23fa94c3a6f6bd437"}
+KERNELS = {"pair": "c121e187ff0526ce562f7ad5389abe20", "collision": "7e6d46603b174577b33f85d8ed9cf18a"}
 RUNS = {
     "hexagon": "8d24db5e0601277dc5d7d267298a4dda",
     "pair": "c1fbb0c126c69042e0044b94f19be9df",

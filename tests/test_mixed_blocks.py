@@ -7,8 +7,7 @@ import numpy as np
 
 import grainsim
 from grainsim.api import prepare
-from grainsim.kernel.template import CUT, G_COLUMNS, HANDLED, MINORITY, P_OUT, PACK, S_LOSS, S_N2Y
-from grainsim.state import PACKED, PACKED_ROWS
+from grainsim.kernel.template import CUT, HANDLED, MINORITY, S_LOSS
 from steady_state import steady_written
 
 
@@ -27,20 +26,16 @@ def sintered_touching():
     return sim, jkr
 
 
-def steady_scratch(sim, start, stop):
-    """The steady pass's scratch (cgeom, csteady) for contacts start..stop-1, on a copy of the
-    state (it writes the new steady slots, which a second pass would read)."""
+def steady(sim, start, stop):
+    """The steady pass's results for contacts start..stop-1, on a copy of the state (it writes
+    the new steady slots, which a second pass would read)."""
     s = sim.state
     cgeom, csteady = np.zeros_like(s.cgeom), np.zeros_like(s.csteady)
     cstate = s.cstate.copy()
     sim.kernel.steady_block(s.pos, s.rot, s.radius, s.ci, s.cj, s.cmodel, s.cptr, cstate, cgeom, csteady,
                             np.int64(start), np.int64(stop), sim.mdata)
     assert np.array_equal(cstate, steady_written(sim, s.cstate, csteady, start, stop)), "only the steady slots"
-    return cgeom, csteady
-
-
-def steady(sim, start, stop):
-    return steady_scratch(sim, start, stop)[1]
+    return csteady
 
 
 def test_minority_columns_give_the_masked_numbers():
@@ -58,19 +53,3 @@ def test_minority_columns_give_the_masked_numbers():
         rows = slice(None) if block[HANDLED, k] == CUT else slice(S_LOSS)
         assert alone[HANDLED] == block[HANDLED, k], (k, models[k])
         assert np.array_equal(alone[rows], block[rows, k]), (k, models[k])
-
-
-def test_minority_law_runs_on_packed_rows():
-    """The minority's law ran on packed copies of its contacts' inputs (template.PACK), and its
-    packed outputs are what the block's columns got."""
-    sim, jkr = sintered_touching()
-    s = sim.state
-    n = s.n_contacts
-    cgeom, csteady = steady_scratch(sim, 0, n)
-    columns = np.flatnonzero(s.cmodel[:n] == jkr)
-    few = len(columns)
-    packed = cgeom.reshape(cgeom.size)[PACK:].reshape(-1, PACKED)[:, :few]
-    assert np.array_equal(packed[:G_COLUMNS], cgeom[:G_COLUMNS, columns]), "the geometry"
-    slots = len(sim.models[jkr].slots)
-    assert np.array_equal(packed[PACKED_ROWS : PACKED_ROWS + slots], s.cstate[:slots, columns]), "the slots"
-    assert np.array_equal(packed[P_OUT : P_OUT + S_N2Y + 1], csteady[: S_N2Y + 1, columns]), "the outputs"

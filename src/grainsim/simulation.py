@@ -15,7 +15,7 @@ from grainsim.kernel import status as st
 from grainsim.kernel.codegen import load_kernel
 from grainsim.ledger import Ledger
 from grainsim.restart import RestartCopy
-from grainsim.state import FORCE_BLOCK, SPHERE, STEADY_ROWS, State, geometry_rows
+from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, SPHERE, STEADY_ROWS, State
 
 PARALLEL_CONTACTS = 8192
 """Contacts from which a simulation on several threads runs a chunk with the multi-threaded
@@ -332,7 +332,7 @@ class Simulation:
             omp_environment()
             self._parallel = (
                 load_kernel(self.models, self.scene.touch, self.profile, parallel=True),
-                np.zeros((self.lanes, geometry_rows(self.state.cstate.shape[0]), FORCE_BLOCK)),
+                np.zeros((self.lanes, GEOMETRY_ROWS, FORCE_BLOCK)),
                 np.zeros((self.lanes, STEADY_ROWS, FORCE_BLOCK)),
             )
         return self._parallel

@@ -44,22 +44,7 @@ GEOMETRY_ROWS = 10
 several contact models use as int64 scratch: the columns of one model's contacts
 (grainsim.kernel.template.model_columns)."""
 
-PACKED = FORCE_BLOCK // 4
-"""Columns of a packed row: a model with fewer than 1 / MINORITY of a block's contacts
-(grainsim.kernel.template.MINORITY, at least 4) has its contacts' law inputs and outputs
-copied into packed rows, so that its law runs over contiguous columns (vectorised)."""
-
-PACKED_ROWS = 9
-"""Packed rows of a model's geometry in ``cgeom`` (ri, rj, dist, nc, n1, n2), before its slots'."""
-
-
-def geometry_rows(n_slots: int) -> int:
-    """Rows of ``cgeom`` in a scene whose widest model has ``n_slots`` slots: GEOMETRY_ROWS, then
-    the packed rows (PACKED_ROWS, then ``n_slots``) at PACKED columns each, end to end."""
-    return GEOMETRY_ROWS + -(-(PACKED_ROWS + n_slots) * PACKED // FORCE_BLOCK)
-
-
-STEADY_ROWS = 11 + -(-11 * PACKED // FORCE_BLOCK)
+STEADY_ROWS = 11
 """Rows of ``csteady``: fn, ft, m1, m2, handled (0.0: no, 1.0: yes, 2.0: yes, with a spring
 cut), the steady slot's value, the energy the cut dissipated, the world pointers n1, n2
 after the cut."""
@@ -111,7 +96,7 @@ class State:
     cpend: np.ndarray
     """Scratch of the force loop: the contacts its steady pass left to the full law."""
     cgeom: np.ndarray
-    """Scratch of the force loop: a block of contacts' geometry and packed rows (see geometry_rows)."""
+    """Scratch of the force loop: a block of contacts' geometry (see GEOMETRY_ROWS)."""
     csteady: np.ndarray
     """Scratch of the force loop: a block of contacts' steady-force results (see STEADY_ROWS)."""
     gcont: np.ndarray
@@ -163,7 +148,7 @@ class State:
             cptr=np.zeros((cap, 4)),
             cstate=np.zeros((max(1, n_slots), cap)),
             cpend=np.zeros(cap, dtype=np.int64),
-            cgeom=np.zeros((geometry_rows(max(1, n_slots)), FORCE_BLOCK)),
+            cgeom=np.zeros((GEOMETRY_ROWS, FORCE_BLOCK)),
             csteady=np.zeros((STEADY_ROWS, FORCE_BLOCK)),
             gcont=np.zeros((n, grain_contacts), dtype=np.int64),
             gn=np.zeros(n, dtype=np.int64),
@@ -240,7 +225,7 @@ class State:
             **dict.fromkeys(("pos", "vel", "frc", "rot", "posref"), (n, 2)),
             **dict.fromkeys(("phi", "omega", "trq", "radius", "mass", "inertia", "inv_mass", "inv_inertia", "gn"), (n,)),
             **dict.fromkeys(("ci", "cj", "cmodel", "cpend"), (cap,)),
-            "cptr": (cap, 4), "cstate": (n_slots, cap), "cgeom": (geometry_rows(n_slots), FORCE_BLOCK),
+            "cptr": (cap, 4), "cstate": (n_slots, cap), "cgeom": (GEOMETRY_ROWS, FORCE_BLOCK),
             "csteady": (STEADY_ROWS, FORCE_BLOCK), "gcont": (n, width), "nli": (lists,), "nlj": (lists,),
             "counts": (3,), "cells": (4, self.cells.shape[-1]),
         }

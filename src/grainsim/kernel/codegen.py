@@ -71,13 +71,9 @@ def _dispatch(models, call: str, returns: bool) -> list[str]:
     return lines
 
 
-LAW_GEOMETRY = ("G_RI", "G_RJ", "G_DIST", "G_NCX", "G_NCY", "G_N1X", "G_N1Y", "G_N2X", "G_N2Y")
-"""The rows of ``cgeom`` a law reads, in the order of its arguments; a minority's packed rows
-(template.PACK) keep their row numbers."""
-
-GEOMETRY = ", ".join(f"cgeom[{row}, b]" for row in LAW_GEOMETRY)
-
-PACKED_ARGUMENTS = ", ".join(f"geom[PACK + {row} * PACKED + c]" for row in LAW_GEOMETRY)
+GEOMETRY = "cgeom[G_RI, b], cgeom[G_RJ, b], " + ", ".join(
+    f"cgeom[G_{row}, b]" for row in ("DIST", "NCX", "NCY", "N1X", "N1Y", "N2X", "N2Y")
+)
 
 
 def _indented(lines: list[str], levels: int) -> list[str]:
@@ -120,36 +116,22 @@ def _steady_loops(models) -> list[str]:
                 return head + [f"    if cmodel[k] == {i}:"] + _indented(body_lines, 2)
             return head + _indented(body_lines, 1)
 
-        def listed(declined, otherwise):
-            # A few contacts (template.steady_forces): their inputs gathered into packed rows,
-            # steady_force over those (contiguous: LLVM vectorises it as over the block; a loop
-            # over the columns took ~100 ns per contact, latency-bound), its outputs scattered
-            # back. The same numbers per contact, so the same bits.
-            slots = len(model.slots)
-            rows = {**results, **cuts}
+        def listed(declined, role, otherwise):
+            # A few contacts: a loop over their columns only (template.steady_forces).
             return [
                 f"few = model_columns(cmodel, start, stop, {i}, columns, csteady[HANDLED], {declined})",
                 "if few * MINORITY < stop - start:",
                 "    for c in range(few):",
                 "        b = columns[c]",
-                *[f"        geom[PACK + {row} * PACKED + c] = geom[{row} * FORCE_BLOCK + b]" for row in LAW_GEOMETRY],
-                f"        for s in range({slots}):",
-                "            geom[PACK + (PACKED_ROWS + s) * PACKED + c] = cstate[s, np.uint64(start + b)]",
-                f"    cs = geom[PACK + PACKED_ROWS * PACKED : PACK + (PACKED_ROWS + {slots}) * PACKED].reshape(({slots}, PACKED))",
-                "    for c in range(few):",
-                "        k = np.uint64(c)",
-                f"        {outputs} = steady_force_{i}(mdata[{i}], cs, k, {PACKED_ARGUMENTS})",
-                *[f"        steady[P_OUT + {row} * PACKED + c] = {value}" for row, value in rows.items()],
-                "    for c in range(few):",
-                "        b = columns[c]",
-                *[f"        steady[{row} * FORCE_BLOCK + b] = steady[P_OUT + {row} * PACKED + c]" for row in rows],
+                "        k = np.uint64(start + b)",
+                *_indented(body(role), 2),
                 "else:",
                 *_indented(otherwise, 1),
             ]
 
         whole = block(body("steady_force"), True)
         if model.has("steady_plain"):
-            plain = block(body("steady_plain"), True) + listed(True, whole)
+            plain = block(body("steady_plain"), True) + listed(True, "steady_force", whole)
             if model.has("steady_cut_due"):
                 # Many contacts due a cut (template.ROLLING): steady_force alone, one pass.
                 mask = f" & (cmodel[k] == {i})" if several else ""
@@ -158,7 +140,7 @@ def _steady_loops(models) -> list[str]:
                          *_indented(whole, 1), "else:", *_indented(plain, 1)]
             whole = plain
         # A block without contacts of the model skips its loops, a block with few loops over their columns.
-        loops = listed(False, whole) if several else whole
+        loops = listed(False, "steady_force", whole) if several else whole
         if model.steady_slot is not None:
             # The new steady slot of the contacts handled, after the model's loops (a second
             # steady_force over the block reads the old one): a loop LLVM vectorises, where the
@@ -169,7 +151,7 @@ def _steady_loops(models) -> list[str]:
             ], True)
         lines += [f"if present & {1 << i}:"] + _indented(loops, 1) if several else loops
     if any("columns" in line for line in lines):
-        lines[:0] = ["columns = cgeom[G_COLUMNS].view(np.int64)", "geom = cgeom.reshape(cgeom.size)"]
+        lines.insert(0, "columns = cgeom[G_COLUMNS].view(np.int64)")
     return lines or ["pass"]
 
 

@@ -10,7 +10,7 @@ on disk, so a scene's kernel is compiled once per combination of models.
 Arrays (see :class:`grainsim.state.State`): grains ``pos, vel, frc (N, 2)``,
 ``phi, omega, trq, radius, mass, inertia (N,)``; contacts ``ci, cj, cmodel
 (C,)``, ``cptr (C, 4)`` body-frame pointers (n1x, n1y, n2x, n2y), ``cstate (S, C)``
-slot-major; scratch of the force passes ``cpend (C,)``, ``cgeom (R, B)`` (``state.geometry_rows``),
+slot-major; scratch of the force passes ``cpend (C,)``, ``cgeom (10, B)``,
 ``csteady (11, B)`` (B contacts per block); per-grain contact lists ``gcont (N, MAXC)``, ``gn (N,)``; neighbour list ``nli,
 nlj (L,)`` and ``posref (N, 2)``; ``counts`` = [contacts, pairs, steps];
 ``mdata`` one data tuple per model, ``(params, ledger, elastic, *extra)``.
@@ -39,7 +39,7 @@ from grainsim.kernel.clock import (
 )
 from grainsim.kernel.neighbours import build_pairs, in_contact
 from grainsim.pointers import rotate
-from grainsim.state import FORCE_BLOCK, GEOMETRY_ROWS, PACKED, PACKED_ROWS
+from grainsim.state import FORCE_BLOCK
 from grainsim.kernel.status import CONTACTS_FULL, GRAIN_CONTACTS_FULL, NON_FINITE, OK, PAIRS_FULL
 
 # <generated:imports>
@@ -56,10 +56,6 @@ NO_TAG = np.int64(0)
 G_DIST, G_NCX, G_NCY, G_N1X, G_N1Y, G_N2X, G_N2Y, G_RI, G_RJ, G_COLUMNS = range(10)
 S_FN, S_FT, S_M1, S_M2, HANDLED, S_VALUE, S_LOSS, S_N1X, S_N1Y, S_N2X, S_N2Y = range(11)
 CUT = 2.0  # csteady[HANDLED]: handled, with a spring cut
-# A minority's packed rows (PACKED columns each) in cgeom's flat view, from PACK: its geometry
-# (rows G_DIST..G_RJ), its outputs (rows P_OUT + S_FN..S_N2Y), its slots (rows PACKED_ROWS + slot).
-PACK = GEOMETRY_ROWS * FORCE_BLOCK
-P_OUT = (S_N2Y + 1) * FORCE_BLOCK
 
 
 @jit(inline="always")
@@ -122,8 +118,6 @@ def steady_book(mdata, mid, loss):
 MINORITY = 4
 """A model with fewer than 1 / MINORITY of a block's contacts, or a ``steady_plain`` law that
 declined fewer than that, gets a loop over those contacts' columns only (see :func:`steady_forces`)."""
-if FORCE_BLOCK // MINORITY > PACKED or G_COLUMNS > PACKED_ROWS:
-    raise ValueError("a minority's packed rows do not fit grainsim.state.PACKED, PACKED_ROWS")
 
 ROLLING = 16
 """A block in which more than 1 / ROLLING of the contacts are due a spring cut (their model's
@@ -154,10 +148,8 @@ def steady_forces(mdata, cmodel, cstate, cgeom, csteady, start, stop, present):
     With several models, a model's loop runs over every contact of the block,
     masked (vectorised: it costs the whole block whatever the model's share),
     unless the model holds fewer than 1 / MINORITY of them: then it runs over
-    their columns only (listed in the int64 view of ``cgeom``'s row G_COLUMNS):
-    their inputs gathered into packed rows of ``cgeom`` (from PACK), the law over
-    those (vectorised), its outputs scattered back. Either way each contact's
-    numbers are the same. A sintered
+    their columns only (listed in the int64 view of ``cgeom``'s last row; not
+    vectorised). Either way each contact's numbers are the same. A sintered
     collision is the case: the JKR contacts that form after necks break are 1-2
     % of the contacts, yet sit in nearly every block (measured: 2 x 1024,
     beta 0.7, 30 m/s, 10-44 of 2040 contacts, in 4-5 of the 5 blocks).
