@@ -318,3 +318,19 @@ def test_3d_configs_refuse_a_plugin_that_is_2d_only(monkeypatch, extra, key, mes
     with pytest.raises(ConfigError, match=message) as info:
         load_config({"scene": "pair", "pair": {"dimensions": 3}, **extra})
     assert key in str(info.value)
+
+
+def test_3d_checkpoint_with_a_quaternion_not_of_unit_length_is_refused(tmp_path):
+    """The grain pass renormalises the quaternions by one Newton step, exact only near unit
+    length: a crafted checkpoint whose quaternions are not unit is refused, not stepped."""
+    from damage import rewrite_checkpoint
+
+    api.run(load_config(PAIR_3D), tmp_path / "out", checkpoint_every=2.5)
+
+    def doubled(members):
+        members["state.rot"] = members["state.rot"] * 2.0
+        return members
+
+    rewrite_checkpoint(tmp_path / "out" / "checkpoint.npz", arrays=doubled)
+    with pytest.raises(ResumeError, match=r"quaternions \(rot\) not of unit length"):
+        api.resume(tmp_path / "out")

@@ -50,6 +50,11 @@ cut), the steady slot's value, the energy the cut dissipated, the world pointers
 after the cut."""
 
 
+UNIT_QUATERNION = 1e-9
+"""How far from 1 the squared length of a 3D state's quaternion read back from a file may be:
+grainsim keeps them within a few roundings (1e-16)."""
+
+
 def padded_capacity(n: int) -> int:
     """A contact capacity of at least n that is 8 times an odd number.
 
@@ -264,6 +269,10 @@ class State:
         moving = np.concatenate([a.ravel() for a in (self.pos, self.vel, self.phi, self.omega, self.rot)])
         if not np.all(np.isfinite(moving)):
             out.append("non-finite grain positions, velocities or angles")
+        elif dimensions == 3 and not np.all(np.abs(np.sum(self.rot * self.rot, axis=1) - 1.0) <= UNIT_QUATERNION):
+            # The grain pass renormalises by one Newton step (vectors3.turned), which is exact only
+            # for quaternions unit to rounding, as grainsim writes them.
+            out.append(f"orientation quaternions (rot) not of unit length (to {UNIT_QUATERNION:g})")
         sizes = np.concatenate([self.radius, self.mass, self.inertia])
         if not np.all(np.isfinite(sizes) & (sizes > 0)):
             out.append("grain radii, masses or inertias not finite and positive")
