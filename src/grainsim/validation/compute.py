@@ -50,14 +50,6 @@ class Prices:
         self.type = {k: statistics.median(v) for k, v in by_type.items()}
         self.campaign = {k: statistics.median(v) for k, v in by_campaign.items()}
 
-    def of_cpu(self, e: Entry) -> float | None:
-        """A run's price at these (CPU) medians: its type's, else its campaign's, else all's."""
-        if point_type(e) in self.type:
-            return self.type[point_type(e)]
-        if e.campaign in self.campaign:
-            return self.campaign[e.campaign]
-        return statistics.median(self.type.values()) if self.type else None
-
     def of(self, e: Entry) -> tuple[float | None, bool]:
         """(seconds, measured for its type) of a run: its own time when done."""
         if e.done and e.seconds is not None and not e.reused:
@@ -69,6 +61,15 @@ class Prices:
 
 def _unfinished(e: Entry) -> bool:
     return e.status in ("pending", "running")
+
+
+def _to_go(e: Entry, elsewhere) -> bool:
+    """Unfinished, and run by its own campaign (``elsewhere``: :func:`runs_elsewhere`)."""
+    return _unfinished(e) and (e.campaign, e.point_id) not in elsewhere
+
+
+def _type_order(key: tuple) -> tuple:
+    return key[0], str(key[1]), key[2] or 0.0
 
 
 def runs_elsewhere(entries: list[Entry]) -> set[tuple[str, str]]:
@@ -96,7 +97,7 @@ def cost(entries: list[Entry], prices: Prices, elsewhere=frozenset()) -> tuple[f
     spent = sum(e.seconds or 0.0 for e in entries if e.done and not e.reused)
     to_go, unpriced = 0.0, 0
     for e in entries:
-        if _unfinished(e) and (e.campaign, e.point_id) not in elsewhere:
+        if _to_go(e, elsewhere):
             seconds, _ = prices.of(e)
             if seconds is None:
                 unpriced += 1
@@ -116,10 +117,10 @@ def compute_markdown(campaigns: list[Campaign], figures: list[tuple[str, list[En
     for e in entries:
         types[point_type(e)].append(e)
     type_rows = []
-    for key in sorted(types, key=lambda k: (k[0], str(k[1]), k[2] or 0.0)):
+    for key in sorted(types, key=_type_order):
         group = types[key]
         median = prices.type.get(key)
-        left = sum(_unfinished(e) and (e.campaign, e.point_id) not in elsewhere for e in group)
+        left = sum(_to_go(e, elsewhere) for e in group)
         _, to_go, _ = cost(group, prices, elsewhere)
         mark = "" if median is not None else "~"
         price = median if median is not None else prices.campaign.get(key[0])
@@ -166,9 +167,10 @@ def _cpu_projection(entries: list[Entry], elsewhere) -> str:
     prices = Prices(entries, cpu=True)
     if not prices.type:
         return "No finished run has its CPU time yet."
-    to_go = sum(prices.of_cpu(e) or 0.0 for e in entries if _unfinished(e) and (e.campaign, e.point_id) not in elsewhere)
-    types = ", ".join(f"{c} {g} {'-' if b is None else f'{b:g}'}: {prices.type[(c, g, b)] / 60:.1f} min ({n} runs)"
-                      for (c, g, b), n in sorted(prices.counts.items(), key=lambda kv: (kv[0][0], str(kv[0][1]), kv[0][2] or 0.0)))
+    overall = statistics.median(prices.type.values())
+    to_go = sum(prices.of(e)[0] or overall for e in entries if _to_go(e, elsewhere))
+    types = ", ".join(f"{c} {g} {'-' if b is None else f'{b:g}'}: {prices.type[(c, g, b)] / 60:.1f} min "
+                      f"({prices.counts[(c, g, b)]} runs)" for c, g, b in sorted(prices.type, key=_type_order))
     return (f"At the CPU time of the runs that kept it (median per point type: {types}; a type without one at its "
             f"campaign's, or at all these runs' median), every campaign would take {_hours(to_go / WORKERS)} h on "
             f"{WORKERS} cores given to the campaigns alone.")
