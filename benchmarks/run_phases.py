@@ -46,6 +46,7 @@ def block_mix(models: np.ndarray, block: int) -> dict:
 
 def profile_run(directory: Path, steps: int, repeats: int, block: int) -> dict:
     config, sim, snapshot = from_checkpoint(directory, profile=True)
+    time_tn = sim.time / time_unit(config.material, config.grains.radius)  # the checkpoint's, before any step
     names = [m.name for m, _ in sim.scene.models]
     mix = block_mix(np.asarray(sim.contact_models()), block)
     mix["contacts_by_model"] = {names[int(k)]: v for k, v in mix["contacts_by_model"].items()}
@@ -58,7 +59,7 @@ def profile_run(directory: Path, steps: int, repeats: int, block: int) -> dict:
         sim.advance(steps)
         us.append((time.process_time() - c0) * 1e6 / steps)
     profile = window_profile(sim)
-    return {"time_tn": sim.time / time_unit(config.material, config.grains.radius), "cpu_us_per_step": statistics.median(us),
+    return {"time_tn": time_tn, "cpu_us_per_step": statistics.median(us),
             "cpu_us_per_step_runs": us,
             "cpu_ns_per_contact_step": statistics.median(us) * 1e3 / max(1.0, profile["mean_contacts"]),
             **mix, **profile}
