@@ -9,12 +9,14 @@
 #   snap_in dissipated, sliding stiffness wada, moment of inertia disk,
 #   dt_factor 0.01 (half the default time step), and for the sintered case
 #   only shrinkage geometric, shrinkage none (grains keep R: broken necks
-#   re-contact at 2R) and the neck's shear lever at the grains' radii R'.
+#   re-contact at 2R), the neck's shear lever at the grains' radii R', and
+#   re-contact at the original radii (shrunk grains touch at 2R; only the
+#   distance changes: adhesion and inertia stay those of R').
 # Seed is the slowest axis: a campaign stopped early has every variant of
 # every case at the first seeds. The points at the defaults are the runs of
 # configs/validation/bcca.yaml at the same seeds (same configs, same ids):
 # --reuse takes them from the BCCA store where that has them done.
-# 5 seeds x (9 + 6 + 6) = 105 runs. Run (and resume) with
+# 5 seeds x (10 + 6 + 6) = 110 runs. Run (and resume) with
 #   grainsim sweep configs/sweeps/sensitivity.yaml --out validation/sensitivity --reuse validation/bcca
 # `grainsim validation report` turns that store into the sensitivity table.
 name: sensitivity
@@ -24,26 +26,27 @@ mode: product
 axes:
   seed: [1, 2, 3, 4, 5]
   ? "sinter.beta, collision.velocity, run.max_time, run.dt_factor, contacts.models.jkr.snap_in,
-    contacts.models.jkr.sliding_stiffness, grains.inertia, sinter.shrinkage_law, sinter.shear_lever"
-  : # beta  Vc    max_time dt_factor snap_in     sliding  inertia  shrinkage  shear lever
-    - [0.7,   10, 20000,   0.02,     motion,     source,  sphere,  source,    mid_plane]  # default
-    - [0.7,   10, 3168,    0.02,     motion,     source,  sphere,  source,    mid_plane]
-    - [0.7,   10, 20000,   0.02,     dissipated, source,  sphere,  source,    mid_plane]
-    - [0.7,   10, 20000,   0.02,     motion,     wada,    sphere,  source,    mid_plane]
-    - [0.7,   10, 20000,   0.02,     motion,     source,  disk,    source,    mid_plane]
-    - [0.7,   10, 20000,   0.01,     motion,     source,  sphere,  source,    mid_plane]
-    - [0.7,   10, 20000,   0.02,     motion,     source,  sphere,  geometric, mid_plane]
-    - [0.7,   10, 20000,   0.02,     motion,     source,  sphere,  none,      mid_plane]
-    - [0.7,   10, 20000,   0.02,     motion,     source,  sphere,  source,    radius]
-    - [0.123, 30, 20000,   0.02,     motion,     source,  sphere,  source,    mid_plane]  # default
-    - [0.123, 30, 3168,    0.02,     motion,     source,  sphere,  source,    mid_plane]
-    - [0.123, 30, 20000,   0.02,     dissipated, source,  sphere,  source,    mid_plane]
-    - [0.123, 30, 20000,   0.02,     motion,     wada,    sphere,  source,    mid_plane]
-    - [0.123, 30, 20000,   0.02,     motion,     source,  disk,    source,    mid_plane]
-    - [0.123, 30, 20000,   0.01,     motion,     source,  sphere,  source,    mid_plane]
-    - [0.123, 10, 20000,   0.02,     motion,     source,  sphere,  source,    mid_plane]  # default
-    - [0.123, 10, 3168,    0.02,     motion,     source,  sphere,  source,    mid_plane]
-    - [0.123, 10, 20000,   0.02,     dissipated, source,  sphere,  source,    mid_plane]
-    - [0.123, 10, 20000,   0.02,     motion,     wada,    sphere,  source,    mid_plane]
-    - [0.123, 10, 20000,   0.02,     motion,     source,  disk,    source,    mid_plane]
-    - [0.123, 10, 20000,   0.01,     motion,     source,  sphere,  source,    mid_plane]
+    contacts.models.jkr.sliding_stiffness, grains.inertia, sinter.shrinkage_law, sinter.shear_lever, sinter.recontact"
+  : # beta  Vc    max_time dt_factor snap_in     sliding  inertia  shrinkage  shear lever re-contact
+    - [0.7,   10, 20000,   0.02,     motion,     source,  sphere,  source,    mid_plane, shrunk]  # default
+    - [0.7,   10, 3168,    0.02,     motion,     source,  sphere,  source,    mid_plane, shrunk]
+    - [0.7,   10, 20000,   0.02,     dissipated, source,  sphere,  source,    mid_plane, shrunk]
+    - [0.7,   10, 20000,   0.02,     motion,     wada,    sphere,  source,    mid_plane, shrunk]
+    - [0.7,   10, 20000,   0.02,     motion,     source,  disk,    source,    mid_plane, shrunk]
+    - [0.7,   10, 20000,   0.01,     motion,     source,  sphere,  source,    mid_plane, shrunk]
+    - [0.7,   10, 20000,   0.02,     motion,     source,  sphere,  geometric, mid_plane, shrunk]
+    - [0.7,   10, 20000,   0.02,     motion,     source,  sphere,  none,      mid_plane, shrunk]
+    - [0.7,   10, 20000,   0.02,     motion,     source,  sphere,  source,    radius,    shrunk]
+    - [0.7,   10, 20000,   0.02,     motion,     source,  sphere,  source,    mid_plane, original]
+    - [0.123, 30, 20000,   0.02,     motion,     source,  sphere,  source,    mid_plane, shrunk]  # default
+    - [0.123, 30, 3168,    0.02,     motion,     source,  sphere,  source,    mid_plane, shrunk]
+    - [0.123, 30, 20000,   0.02,     dissipated, source,  sphere,  source,    mid_plane, shrunk]
+    - [0.123, 30, 20000,   0.02,     motion,     wada,    sphere,  source,    mid_plane, shrunk]
+    - [0.123, 30, 20000,   0.02,     motion,     source,  disk,    source,    mid_plane, shrunk]
+    - [0.123, 30, 20000,   0.01,     motion,     source,  sphere,  source,    mid_plane, shrunk]
+    - [0.123, 10, 20000,   0.02,     motion,     source,  sphere,  source,    mid_plane, shrunk]  # default
+    - [0.123, 10, 3168,    0.02,     motion,     source,  sphere,  source,    mid_plane, shrunk]
+    - [0.123, 10, 20000,   0.02,     dissipated, source,  sphere,  source,    mid_plane, shrunk]
+    - [0.123, 10, 20000,   0.02,     motion,     wada,    sphere,  source,    mid_plane, shrunk]
+    - [0.123, 10, 20000,   0.02,     motion,     source,  disk,    source,    mid_plane, shrunk]
+    - [0.123, 10, 20000,   0.01,     motion,     source,  sphere,  source,    mid_plane, shrunk]

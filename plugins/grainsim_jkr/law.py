@@ -53,8 +53,11 @@ from grainsim.pointers import pointer_angles, rotate, sliding_force, turn_angle,
 
 # Parameter vector (see model.pack). P_DAMPING, P_DT, P_HYSTERESIS, P_HYST_Q: read only by the
 # laws of grainsim_jkr.losses (normal damping, adhesion hysteresis); P_DT is written by the simulation.
-P_E_STAR, P_GAMMA, P_G, P_NU, P_XI_C, P_KT_FACTOR, P_SNAP_DISSIPATED, P_DAMPING, P_DT, P_HYSTERESIS, P_HYST_Q = range(11)
-N_PARAMS = 11
+# P_ADHESION: the scene's adhesion scale (grainsim.simulation.Scene.adhesion_scale), 1 but where
+# contacts see other radii than the grains' own.
+(P_E_STAR, P_GAMMA, P_G, P_NU, P_XI_C, P_KT_FACTOR, P_SNAP_DISSIPATED, P_DAMPING, P_DT, P_HYSTERESIS, P_HYST_Q,
+ P_ADHESION) = range(12)
+N_PARAMS = 12
 
 # Per-contact state slots (see model.SLOTS).
 Y, A0, FC, D0, DC, KR, KT, UTC, RSTAR_ADH, INV_D0, RSTAR, OFFSET, COS_D, SIN_D, INV_H = range(15)
@@ -193,8 +196,8 @@ def born(md, cs, k, delta, offset_slot):
 
 @jit
 def init(md, cs, k, ri, rj, dist, tag):
-    """A new JKR contact between grains of radii ri, rj."""
-    form(md, cs, k, ri, rj, dist, ri * rj / (ri + rj))
+    """A new JKR contact between grains of radii ri, rj (their adhesion scaled by P_ADHESION)."""
+    form(md, cs, k, ri, rj, dist, md[0][P_ADHESION] * (ri * rj / (ri + rj)))
 
 
 @jit
@@ -486,12 +489,14 @@ def energy_law(md, cs, k, delta, ri, rj, ncx, ncy, n1x, n1y, n2x, n2y):
 
 
 def params_vector(
-    material, xi_c: float, kt_factor: float, snap_dissipated: bool, damping_time: float = 0.0, hysteresis: float = 0.0
+    material, xi_c: float, kt_factor: float, snap_dissipated: bool, damping_time: float = 0.0, hysteresis: float = 0.0,
+    adhesion: float = 1.0,
 ) -> np.ndarray:
     """The float64 parameter vector the jitted functions read (P_DT is left for the simulation:
     :attr:`grainsim.contact.ContactModel.time_step_param`). The damping coefficient is
     2 T_vis E* / (nu_1 nu_2) (grainsim_jkr.losses)."""
     vec = np.zeros(N_PARAMS)
+    vec[P_ADHESION] = adhesion
     vec[P_DAMPING] = 2.0 * damping_time * material.E_star / material.nu**2 if damping_time > 0.0 else 0.0
     vec[P_HYSTERESIS] = hysteresis
     vec[P_HYST_Q] = (1.0 + hysteresis) ** (1.0 / 3.0)

@@ -51,7 +51,8 @@ from grainsim.pointers3 import (
 )
 from grainsim.vectors3 import add, combine, cross, dot, norm, perpendicular, scale, sub, turn_about, turn_towards
 from grainsim_jkr.law import (
-    DC, E_BREAK_COEFF, FC, INV_D0, KR, KT, L_BREAK, L_BROKEN, L_ROLL, L_SLIDE, N_LEDGER, P_G, P_XI_C, RSTAR, UTC,
+    DC, E_BREAK_COEFF, FC, INV_D0, KR, KT, L_BREAK, L_BROKEN, L_ROLL, L_SLIDE, N_LEDGER, P_ADHESION, P_G, P_XI_C, RSTAR,
+    UTC,
     A0, Y, Y_CRIT, born, contact_root, newton_step, normal_energy, normal_force, set_constants,
 )
 
@@ -92,7 +93,7 @@ def form(md, cs, k, ri, rj, dist, rstar_adh):
 @jit
 def init(md, cs, k, ri, rj, dist, tag):
     """A new 3D JKR contact: the 2D law's constants, k_tw; books the energy its formation releases."""
-    form(md, cs, k, ri, rj, dist, ri * rj / (ri + rj))
+    form(md, cs, k, ri, rj, dist, md[0][P_ADHESION] * (ri * rj / (ri + rj)))
 
 
 @jit(inline="always")

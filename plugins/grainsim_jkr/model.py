@@ -110,17 +110,18 @@ def energy_bounds(params: JKRParams, material, radius: float, rstar: float | Non
     return min(law.E_BREAK_COEFF * scale, unloading), forming
 
 
-def params_vector(params: JKRParams, material):
-    """:func:`grainsim_jkr.law.params_vector` for these parameters."""
+def params_vector(params: JKRParams, material, adhesion: float = 1.0):
+    """:func:`grainsim_jkr.law.params_vector` for these parameters (``adhesion``: the scene's
+    :attr:`~grainsim.simulation.Scene.adhesion_scale`)."""
     return law.params_vector(
         material, params.xi_c, SLIDING_STIFFNESS[params.sliding_stiffness], params.snap_in == "dissipated",
-        params.damping_time, params.adhesion_hysteresis,
+        params.damping_time, params.adhesion_hysteresis, adhesion,
     )
 
 
 def pack(params: JKRParams, material, scene):
     """The jitted functions' parameter vector; JKR needs no per-grain arrays."""
-    return params_vector(params, material), ()
+    return params_vector(params, material, scene.adhesion_scale), ()
 
 
 def law_functions(params: JKRParams) -> dict[str, str]:

@@ -45,7 +45,7 @@ from grainsim.jit import jit
 from grainsim.pointers import wrap
 from grainsim_jkr.law import N_LEDGER as N_JKR_LEDGER
 from grainsim_jkr.law import N_PARAMS as N_JKR_PARAMS
-from grainsim_jkr.law import form
+from grainsim_jkr.law import P_ADHESION, form
 
 P_F, P_MAX_SITES = N_JKR_PARAMS, N_JKR_PARAMS + 1
 
@@ -110,17 +110,19 @@ def on_break(md, i, j, bi, bj, hw):
 
 
 @jit
-def adhesive_rstar(f, ri, rj, tag):
-    """R1' R2' / (R1' + R2') with R' = f r on the rough side(s) named by ``tag``."""
+def adhesive_rstar(p, ri, rj, tag):
+    """R1' R2' / (R1' + R2') with R' = f r on the rough side(s) named by ``tag``, scaled by the
+    scene's adhesion scale (``p`` the parameter vector: f and P_ADHESION)."""
+    f = p[P_F]
     r1 = f * ri if tag & ROUGH_I else ri
     r2 = f * rj if tag & ROUGH_J else rj
-    return r1 * r2 / (r1 + r2)
+    return p[P_ADHESION] * (r1 * r2 / (r1 + r2))
 
 
 @jit
 def init(md, cs, k, ri, rj, dist, tag):
     """A new JKR contact whose adhesion sees the curvature f r on its rough side(s)."""
-    form(md, cs, k, ri, rj, dist, adhesive_rstar(md[0][P_F], ri, rj, tag))
+    form(md, cs, k, ri, rj, dist, adhesive_rstar(md[0], ri, rj, tag))
 
 
 def params_vector(jkr_vector: np.ndarray, f: float, max_sites: int) -> np.ndarray:

@@ -38,7 +38,7 @@ import math
 from grainsim.jit import jit
 from grainsim.vectors3 import cross, dot, norm
 from grainsim_jkr.law3d import L_TWIST, form
-from grainsim_rough.law import P_F, adhesive_rstar, tag_of, take_row
+from grainsim_rough.law import adhesive_rstar, tag_of, take_row
 
 L_SITES, L_SITES_DROPPED = L_TWIST + 1, L_TWIST + 2
 
@@ -92,4 +92,4 @@ def on_break(md, i, j, ui, uj, hw):
 @jit
 def init(md, cs, k, ri, rj, dist, tag):
     """A new 3D JKR contact whose adhesion sees the curvature f r on its rough side(s)."""
-    form(md, cs, k, ri, rj, dist, adhesive_rstar(md[0][P_F], ri, rj, tag))
+    form(md, cs, k, ri, rj, dist, adhesive_rstar(md[0], ri, rj, tag))

@@ -103,7 +103,7 @@ def pack(params: RoughParams, material, scene):
     (N, max_sites, 4) in 3D, and the counts (N,)."""
     _check_capacity(params, scene)
     base = jkr_params(params, scene.models[scene.touch][1])
-    vec = law.params_vector(jkr.params_vector(base, material), params.f, params.max_sites)
+    vec = law.params_vector(jkr.params_vector(base, material, scene.adhesion_scale), params.f, params.max_sites)
     n = len(scene.radius)
     columns = SITE_COLUMNS[getattr(scene, "dimensions", 2)]
     return vec, (np.zeros((n, params.max_sites, columns)), np.zeros(n, dtype=np.int64))

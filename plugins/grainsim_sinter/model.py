@@ -28,6 +28,9 @@ from grainsim_sinter import geometry, law
 SHEAR_LEVERS = ("mid_plane", "radius")
 """Lever arms of the neck's sliding displacement (docs/physics.md, "Choice: the lever arm")."""
 
+RECONTACTS = ("shrunk", "original")
+"""Where shrunk grains meet again (docs/physics.md, "Grain shrinkage": "Re-contact at 2R' or 2R")."""
+
 BETA_MAX = geometry.SHRINKAGE_BETA_MAX
 """sqrt(2/3): beyond it the shrinkage balance (both laws) has no solution."""
 
@@ -54,6 +57,11 @@ class SinterParams:
     """Lever arms h1, h2 of the sliding displacement: 'mid_plane', the rest length L0 split in the
     ratio of the radii (the slip at the neck's mid-plane, R0 from each centre of equal grains), or
     'radius', the grains' current radii R' (as the JKR law)."""
+    recontact: str = added_option("shrunk", validator=one_of(*RECONTACTS))
+    """Where grains shrunk to R' touch: 'shrunk', at R1' + R2'; 'original', at R1 + R2, the
+    original radii, every contact's overlap, lever arms and pointers measured from them, while the
+    grains keep the moments of inertia of R' and new contacts the adhesion of R' (only the
+    distance changes). The same as 'shrunk' where nothing shrinks (shrinkage_law: none)."""
 
 
 def beta_0(material, radius: float) -> float:

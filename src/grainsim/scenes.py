@@ -99,6 +99,22 @@ def shrunk_radius(config, models, bond) -> float:
     return radius * (1.0 - constants.get("shrinkage", 0.0))
 
 
+def touch_radius(config, models, bond) -> float:
+    """The radius contacts see: the shrunk one, or the original R with ``sinter.recontact:
+    original`` (docs/physics.md, "Grain shrinkage")."""
+    if bond is not None and getattr(models[bond][1], "recontact", "shrunk") == "original":
+        return config.grains.radius
+    return shrunk_radius(config, models, bond)
+
+
+def body_radii(config, models, bond, radii) -> np.ndarray | None:
+    """:attr:`grainsim.simulation.Scene.body_radius` for grains whose contacts see ``radii``:
+    None where those are the grains' own (shrunk) radii."""
+    seen = touch_radius(config, models, bond)
+    own = shrunk_radius(config, models, bond)
+    return None if seen == own else radii * (own / seen)
+
+
 @attrs.frozen
 class PairParams:
     """Two grains on the x axis: the smallest scene, for tests and checks."""
@@ -130,7 +146,7 @@ class PairParams:
 def build_pair(config) -> Scene:
     p = config.scene_params
     models, touch, bond = scene_models(config)
-    r1 = shrunk_radius(config, models, bond)
+    r1 = touch_radius(config, models, bond)
     r2 = r1 * p.radius_ratio
     mid, (model, params) = initial_contact_model(config, models, touch, bond)
     radius = config.grains.radius
@@ -155,6 +171,7 @@ def build_pair(config) -> Scene:
         vel=vel,
         omega=omega,
         radius=np.array([r1, r2]),
+        body_radius=body_radii(config, models, bond, np.array([r1, r2])),
         mass=mass,
         pairs=np.array([[0, 1]]) if p.bonded else np.zeros((0, 2), dtype=np.int64),
         pair_models=np.array([mid]) if p.bonded else np.zeros(0, dtype=np.int64),
@@ -324,8 +341,8 @@ def build_collision(config) -> Scene:
         still = 0.0 if p.dimensions == 2 else np.array([1.0, 0.0, 0.0, 0.0])
         parts.append(agg.rotated(random_turn(rng, p.dimensions) if p.orientation == "random" else still))
     a, b = parts
-    r_now = shrunk_radius(config, models, bond)
-    # A contact opens when two grains come within the sum of their radii (the shrunk ones).
+    r_now = touch_radius(config, models, bond)
+    # A contact opens when two grains come within the sum of the radii contacts see.
     touch_distance = 2.0 * r_now if p.gap_from == "touch" else None
     try:
         placed = place_pair(a, b, p.velocity, p.impact_parameter * radius, p.gap * radius, touch_distance)
@@ -342,6 +359,7 @@ def build_collision(config) -> Scene:
         vel=placed.vel,
         phi=placed.phi,
         radius=placed.radii * (r_now / radius),
+        body_radius=body_radii(config, models, bond, placed.radii * (r_now / radius)),
         mass=np.array([config.material.grain_mass(r) for r in placed.radii]),
         pairs=placed.pairs,
         pair_models=np.full(len(placed.pairs), mid, dtype=np.int64),

@@ -112,6 +112,27 @@ class Scene:
     """Which input aggregate each grain came from (0 for all when there is one)."""
     inertia_factor: float = SPHERE
     """I / (m r^2) of every grain (:data:`grainsim.state.INERTIA_FACTORS`)."""
+    body_radius: np.ndarray = None
+    """The grains' own radii where contacts see others (``radius``): the shrunk R' of a sintered
+    scene with ``sinter.recontact: original``, whose contacts meet at the original radii. The
+    moments of inertia and the adhesion of new contacts (:attr:`adhesion_scale`) take these;
+    None: ``radius``."""
+
+    @property
+    def law_radii(self) -> np.ndarray:
+        """Every radius a contact law takes constants from: ``radius`` and :attr:`body_radius`."""
+        return self.radius if self.body_radius is None else np.concatenate([self.radius, self.body_radius])
+
+    @property
+    def adhesion_scale(self) -> float:
+        """R*_adh / R*: the adhesive radius of a new contact over the reduced radius of the radii
+        contacts see, the same for every grain (1 unless :attr:`body_radius` is given)."""
+        if self.body_radius is None:
+            return 1.0
+        ratios = np.asarray(self.body_radius) / np.asarray(self.radius)
+        if np.ptp(ratios) > 1e-12 * ratios.max():
+            raise ValueError("body_radius must be the same multiple of radius for every grain")
+        return float(ratios[0])
 
     def __attrs_post_init__(self):
         n = len(self.radius)
@@ -223,7 +244,8 @@ class Simulation:
         n_grains = len(scene.radius)
         self.state = State.empty(
             scene.pos, scene.vel, scene.phi, scene.omega, scene.radius, scene.mass, n_slots,
-            inertia_factor=scene.inertia_factor, pair_capacity=max(64, PAIRS_PER_GRAIN * n_grains),
+            inertia_factor=scene.inertia_factor, inertia_radius=scene.body_radius,
+            pair_capacity=max(64, PAIRS_PER_GRAIN * n_grains),
             contact_capacity=int(CONTACT_ROOM * max(len(scene.pairs), n_grains)), dimensions=self.dimensions,
         )
         self.mdata, self.extras = model_data(scene, self.ledger)

@@ -117,23 +117,25 @@ class State:
 
     @classmethod
     def empty(cls, pos, vel, phi, omega, radius, mass, n_slots, contact_capacity=None, grain_contacts=8,
-              inertia_factor=SPHERE, pair_capacity=None, dimensions=2):
+              inertia_factor=SPHERE, pair_capacity=None, dimensions=2, inertia_radius=None):
         """A state for grains with no contact yet; capacities grow on demand (defaults:
         4 contacts and 8 listed pairs per grain).
 
         Moments of inertia: ``inertia_factor`` m r^2 with r the grains' radii as given
-        (the shrunk R' in a sintered scene); see :data:`INERTIA_FACTORS`. In 3D (``dimensions``
+        (the shrunk R' in a sintered scene), or ``inertia_radius`` where contacts see other
+        radii; see :data:`INERTIA_FACTORS`. In 3D (``dimensions``
         3) ``phi`` are (N, 4) orientation quaternions (w, x, y, z), normalised here, and
         ``omega`` (N, 3) angular velocities.
         """
         if dimensions == 3:
             return cls._empty3(pos, vel, phi, omega, radius, mass, n_slots, contact_capacity, grain_contacts,
-                               inertia_factor, pair_capacity)
+                               inertia_factor, pair_capacity, inertia_radius)
         n = len(radius)
         cap = padded_capacity(contact_capacity or 4 * n)
         posref = np.full((n, 2), np.inf)  # forces a neighbour-list build at the first step
         mass = np.array(mass, dtype=np.float64).reshape(n)
-        inertia = inertia_factor * mass * np.asarray(radius, dtype=np.float64) ** 2
+        inertia = inertia_factor * mass * np.asarray(radius if inertia_radius is None else inertia_radius,
+                                                      dtype=np.float64) ** 2
         return cls(
             pos=np.array(pos, dtype=np.float64, order="C").reshape(n, 2),
             vel=np.array(vel, dtype=np.float64, order="C").reshape(n, 2),
@@ -166,11 +168,12 @@ class State:
 
     @classmethod
     def _empty3(cls, pos, vel, quat, omega, radius, mass, n_slots, contact_capacity, grain_contacts,
-                inertia_factor, pair_capacity):
+                inertia_factor, pair_capacity, inertia_radius):
         """:meth:`empty` in 3D: the same arrays with three columns, quaternions in ``rot``."""
         n = len(radius)
         state = cls.empty(np.zeros((n, 2)), np.zeros((n, 2)), np.zeros(n), np.zeros(n), radius, mass, n_slots,
-                          contact_capacity, grain_contacts, inertia_factor, pair_capacity)
+                          contact_capacity, grain_contacts, inertia_factor, pair_capacity,
+                          inertia_radius=inertia_radius)
         quat = np.array(quat, dtype=np.float64, order="C").reshape(n, 4)
         state.pos = np.array(pos, dtype=np.float64, order="C").reshape(n, 3)
         state.vel = np.array(vel, dtype=np.float64, order="C").reshape(n, 3)

@@ -82,6 +82,17 @@ def test_default_point_is_the_centre_of_the_one_change_star():
     assert default_point([_entry(fine, 4), _entry(base, 5)]).config is fine   # a tie: the first in the sweep
 
 
+def test_a_choice_a_stored_config_lacks_counts_at_its_default():
+    """Rows registered before ``sinter.recontact`` existed have no such key: against a row that
+    sets it, the choice reads 'shrunk -> original', not 'None -> original'; a config without a
+    ``sinter`` block gains no sinter key."""
+    before = {"seed": 1, "sinter": {"shrinkage_law": "source", "beta": 0.7}}
+    after = {"seed": 1, "sinter": {"shrinkage_law": "source", "beta": 0.7, "recontact": "original"}}
+    assert differences(before, after) == {"sinter.recontact": ("shrunk", "original")}
+    assert differences(before, {**before, "sinter": {**before["sinter"], "recontact": "shrunk"}}) == {}
+    assert differences({"seed": 1, "sinter": None}, {"seed": 2, "sinter": None}) == {}
+
+
 def test_power_law_fit():
     x = np.array([1.0, 3.0, 10.0, 30.0, 100.0])
     fit = power_law_fit(x, 2e-3 * x**0.7)

@@ -30,6 +30,7 @@ class _Scene:
 
     def __init__(self, n=2, models=None, touch=0, pairs=(), pair_models=()):
         self.radius = np.full(n, R)
+        self.adhesion_scale = 1.0
         self.models = models or [(JKR, JKRParams())]
         self.touch = touch
         self.pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
@@ -49,7 +50,7 @@ def test_pack_allocates_the_site_arrays_and_keeps_the_jkr_layout():
     md = new_md(RoughParams(max_sites=5), _Scene(n=7))
     assert md[3].shape == (7, 5, 2) and md[3].dtype == np.float64
     assert md[4].shape == (7,) and md[4].dtype == np.int64
-    jkr_vec, _ = JKR.pack(JKRParams(), MAT, None)
+    jkr_vec, _ = JKR.pack(JKRParams(), MAT, _Scene())
     np.testing.assert_array_equal(md[0][: len(jkr_vec)], jkr_vec)
     assert md[0][law.P_F] == F and md[0][law.P_MAX_SITES] == 5
     assert [e.name for e in MODEL.ledger[: len(JKR.ledger)]] == [e.name for e in JKR.ledger]

@@ -32,6 +32,7 @@ class _Scene:
 
     def __init__(self, n=2):
         self.radius = np.full(n, R)
+        self.adhesion_scale = 1.0
         self.models = [(JKR, JKRParams())]
         self.touch = 0
         self.pairs = np.zeros((0, 2), dtype=np.int64)

@@ -154,7 +154,7 @@ class OutcomeObserver(Observer):
             steps = min(steps, run.max_steps)
         self.end_time = steps * sim.dt
         scene = sim.scene
-        self.bounds = bounds_of(scene.models, scene.material, scene.radius, scene.reference_radius, scene.touch)
+        self.bounds = bounds_of(scene.models, scene.material, scene.law_radii, scene.reference_radius, scene.touch)
 
     def observe(self, sim, context):
         s = sim.state

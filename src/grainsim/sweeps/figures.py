@@ -22,6 +22,7 @@ written atomically.
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 import math
@@ -42,7 +43,7 @@ from grainsim.sweeps.store import json_column, open_store
 CHOICES = {
     "max_time": "run.max_time", "dt_factor": "run.dt_factor", "snap_in": "contacts.models.jkr.snap_in",
     "sliding_stiffness": "contacts.models.jkr.sliding_stiffness", "inertia": "grains.inertia",
-    "shrinkage_law": "sinter.shrinkage_law", "shear_lever": "sinter.shear_lever",
+    "shrinkage_law": "sinter.shrinkage_law", "shear_lever": "sinter.shear_lever", "recontact": "sinter.recontact",
     "damping_time": "contacts.models.jkr.damping_time", "adhesion_hysteresis": "contacts.models.jkr.adhesion_hysteresis",
 }
 """Facts of the modelling choices (docs/physics.md, last section) -> their config keys."""
@@ -52,7 +53,8 @@ FACT_LABELS = {
     "beta": "beta", "velocity": "Vc (m/s)", "xi_c": "xi_c", "generator": "aggregate", "grains": "grains",
     "vg": "Vg (m/s)", "growth_xi_c": "xi_c (growth)", "max_time": "run length (T_n)", "dt_factor": "dt factor",
     "snap_in": "snap-in", "sliding_stiffness": "sliding stiffness", "inertia": "inertia",
-    "shrinkage_law": "shrinkage", "shear_lever": "shear lever", "damping_time": "damping time (s)",
+    "shrinkage_law": "shrinkage", "shear_lever": "shear lever", "recontact": "re-contact",
+    "damping_time": "damping time (s)",
     "adhesion_hysteresis": "adhesion hysteresis",
 }
 ENERGY_CHANNELS = (
@@ -86,7 +88,8 @@ def _compacted_defaults() -> dict:
     return {f.name: f.default for f in attrs.fields(CompactedParams)}
 
 
-def _choice_defaults() -> dict:
+@functools.cache
+def choice_defaults() -> dict:
     """Each choice's default, for configs resolved before the option existed."""
     from grainsim.config import GrainsConfig, RunConfig
     from grainsim_jkr.model import JKRParams
@@ -118,7 +121,7 @@ def run_facts(config: dict) -> dict:
         vg = float(first.get("growth_velocity", defaults["growth_velocity"]))
         growth_xi_c = float(first.get("xi_c", defaults["xi_c"]))
     jkr = (config.get("contacts", {}).get("models") or {}).get("jkr") or {}
-    defaults = _choice_defaults()
+    defaults = choice_defaults()
     choices = {fact: get_dotted(config, key, defaults[fact]) for fact, key in CHOICES.items()}
     return {
         "beta": beta,

@@ -17,7 +17,7 @@ from __future__ import annotations
 from collections import defaultdict
 from typing import Any
 
-from grainsim.sweeps.figures import ENERGY_CHANNELS
+from grainsim.sweeps.figures import CHOICES, ENERGY_CHANNELS, choice_defaults
 from grainsim.validation.campaigns import Entry, runs_done
 from grainsim.validation.markdown import table
 from grainsim.validation.spread import Spread, spread_text
@@ -50,9 +50,22 @@ def flat(data: Any, prefix: str = "") -> dict[str, Any]:
     return out
 
 
+def with_choice_defaults(config: dict[str, Any]) -> dict[str, Any]:
+    """A flat config with the default of every modelling choice it lacks (a config resolved
+    before the option existed), where it has the block the choice belongs to."""
+    out = dict(config)
+    defaults = choice_defaults()
+    for fact, key in CHOICES.items():
+        block = key.rpartition(".")[0] + "."
+        if key not in out and any(k.startswith(block) for k in config):
+            out[key] = defaults[fact]
+    return out
+
+
 def differences(a: dict, b: dict) -> dict[str, tuple]:
-    """Config key -> (value in a, value in b) for every key where the resolved configs differ."""
-    fa, fb = flat(a), flat(b)
+    """Config key -> (value in a, value in b) for every key where the resolved configs differ
+    (a choice a config lacks counts at its default)."""
+    fa, fb = with_choice_defaults(flat(a)), with_choice_defaults(flat(b))
     return {k: (fa.get(k), fb.get(k)) for k in sorted(set(fa) | set(fb))
             if k.split(".")[0] not in IGNORED and fa.get(k) != fb.get(k)}
 
