@@ -159,14 +159,14 @@ def test_campaign_files_load():
 SENSITIVITY_DEFAULTS = {
     "run.max_time": 20000, "run.dt_factor": 0.02, "contacts.models.jkr.snap_in": "motion",
     "contacts.models.jkr.sliding_stiffness": "source", "grains.inertia": "sphere",
-    "sinter.shrinkage_law": "source", "sinter.shear_lever": "mid_plane",
+    "sinter.shrinkage_law": "source", "sinter.shear_lever": "mid_plane", "sinter.recontact": "shrunk",
 }
 SENSITIVITY_FLIPS = {
     "run.max_time": 3168, "run.dt_factor": 0.01, "contacts.models.jkr.snap_in": "dissipated",
     "contacts.models.jkr.sliding_stiffness": "wada", "grains.inertia": "disk",
-    "sinter.shrinkage_law": ["geometric", "none"], "sinter.shear_lever": "radius",
+    "sinter.shrinkage_law": ["geometric", "none"], "sinter.shear_lever": "radius", "sinter.recontact": "original",
 }
-SINTER_ONLY = {"sinter.shrinkage_law", "sinter.shear_lever"}
+SINTER_ONLY = {"sinter.shrinkage_law", "sinter.shear_lever", "sinter.recontact"}
 
 
 def test_sensitivity_campaign_flips_one_choice_at_a_time():
@@ -200,7 +200,7 @@ def test_sensitivity_campaign_flips_one_choice_at_a_time():
     assert set(seen) == {(seed, case) for seed in range(1, 6) for case in cases}
     for (seed, case), flips in seen.items():
         assert sorted(flips, key=str) == sorted(expected[case], key=str), (seed, case)
-    assert len(points) == 5 * (9 + 6 + 6)
+    assert len(points) == 5 * (10 + 6 + 6)
     # The sensitivity table (grainsim.validation.sensitivity) finds each case's default as the
     # centre of the star, and every other point one config key away from it.
     from grainsim.validation.campaigns import Entry
@@ -276,6 +276,8 @@ def test_compacted_validation_campaign_feeds_the_report():
     # Fig. 10: Vg 1, 3, 10 at five Vc, and the statement point (Vg = Vc = 3), five seeds
     assert found["fig10_nonsintered.png"] == found["fig10_beta07.png"] == 5 * (3 * 5 + 1)
     assert found["fig13_vc_eq_vg_xi2.png"] >= 5 * 3 * 8
+    # Fig. 13 at 30 A (block D): Vg = Vc = 1, 3, 5, 10, 15, 20 m/s, three betas, five seeds
+    assert found["fig13_vc_eq_vg_xi30.png"] == 5 * 3 * 6
     assert found["fig17_criterion_compacted.png"] > 0
 
 
