@@ -4,6 +4,7 @@
                    [--out DIR] [--retry-failed]
                       [--checkpoint-every T] [--reuse DIR ...] [--quiet]
     grainsim sweep export DIR --csv FILE [--status STATUS]
+    grainsim sweep status DIR [DIR ...]
     grainsim plot DIR --figure NAME --out PNG [--where KEY=VALUE ...] [--chain-length L]
     grainsim criterion --beta B --velocity V (--chain-grains N | --chain-length L | --mean-contacts C | --aggregate FILE) [--json]
 
@@ -25,7 +26,15 @@ from grainsim.errors import UsageError
 
 SWEEP_USAGE = """grainsim sweep [run] SWEEP.yaml [--workers N] [--scheduler tcp://HOST:PORT [--connect-timeout S]] [--out DIR] [--retry-failed]
                       [--checkpoint-every T] [--reuse DIR ...] [--quiet]
-       grainsim sweep export DIR --csv FILE"""
+       grainsim sweep export DIR --csv FILE
+       grainsim sweep status DIR [DIR ...]"""
+
+
+def _run_options_given(args) -> list[str]:
+    """The options of a sweep run given on the command line, as flags."""
+    given = [f"--{k.replace('_', '-')}" for k in ("workers", "scheduler", "out", "reuse", "checkpoint_every")
+             if getattr(args, k) is not None]
+    return given + [f"--{k.replace('_', '-')}" for k in ("retry_failed", "quiet") if getattr(args, k)]
 
 
 def _cmd_sweep(args) -> int:
@@ -35,12 +44,18 @@ def _cmd_sweep(args) -> int:
             raise UsageError("usage: grainsim sweep export DIR --csv FILE")
         if not args.csv:
             raise UsageError("grainsim sweep export needs --csv FILE")
-        given = [f"--{k.replace('_', '-')}" for k in ("workers", "scheduler", "out", "reuse") if getattr(args, k) is not None]
-        given += [f"--{k.replace('_', '-')}" for k in ("retry_failed", "quiet") if getattr(args, k)]
+        given = _run_options_given(args)
         if given:
             raise UsageError(f"grainsim sweep export takes --csv and --status, not {', '.join(given)}")
         args.directory = target[1]
         return _sweep_export(args)
+    if target[0] == "status":
+        if len(target) < 2:
+            raise UsageError("usage: grainsim sweep status DIR [DIR ...]")
+        given = _run_options_given(args) + (["--csv"] if args.csv else []) + (["--status"] if args.status else [])
+        if given:
+            raise UsageError(f"grainsim sweep status takes results directories only, not {', '.join(given)}")
+        return _sweep_status(target[1:])
     if target[0] == "run":
         target = target[1:]
     if len(target) != 1:
@@ -115,6 +130,13 @@ def _sweep_export(args) -> int:
     return 0
 
 
+def _sweep_status(directories) -> int:
+    from grainsim.sweeps.status import format_status, sweep_status
+
+    print("\n".join(format_status(sweep_status(d)) for d in directories))
+    return 0
+
+
 def _cmd_plot(args) -> int:
     from grainsim.sweeps.figures import FIGURES, plot
 
@@ -149,10 +171,13 @@ def _cmd_criterion(args) -> int:
 def add_sweep_parsers(sub) -> None:
     """Add ``sweep``, ``plot`` and ``criterion`` to the ``grainsim`` subparsers ``sub``."""
     s = sub.add_parser(
-        "sweep", usage=SWEEP_USAGE, help="run or resume a parameter sweep; 'sweep export' writes CSV (docs/sweeps.md)",
-        description="Run (or resume) the sweep SWEEP.yaml, or export the results store of DIR as CSV.",
+        "sweep", usage=SWEEP_USAGE,
+        help="run or resume a parameter sweep; 'sweep export' writes CSV, 'sweep status' says where it stands (docs/sweeps.md)",
+        description="Run (or resume) the sweep SWEEP.yaml, export the results store of DIR as CSV, or say where the "
+                    "sweeps of DIR ... stand.",
     )
-    s.add_argument("target", nargs="+", metavar="SWEEP.yaml | export DIR", help="a sweep file, or 'export' and a results directory")
+    s.add_argument("target", nargs="+", metavar="SWEEP.yaml | export DIR | status DIR ...",
+                   help="a sweep file, or 'export' and a results directory, or 'status' and results directories")
     s.add_argument("--workers", type=int, default=None, help="local worker processes (default: number of cores)")
     s.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask scheduler instead of locally")
     s.add_argument("--connect-timeout", type=float, default=30.0, metavar="S",
