@@ -22,7 +22,6 @@ written atomically.
 
 from __future__ import annotations
 
-import functools
 import io
 import json
 import math
@@ -88,8 +87,7 @@ def _compacted_defaults() -> dict:
     return {f.name: f.default for f in attrs.fields(CompactedParams)}
 
 
-@functools.cache
-def choice_defaults() -> dict:
+def _choice_defaults() -> dict:
     """Each choice's default, for configs resolved before the option existed."""
     from grainsim.config import GrainsConfig, RunConfig
     from grainsim_jkr.model import JKRParams
@@ -121,7 +119,7 @@ def run_facts(config: dict) -> dict:
         vg = float(first.get("growth_velocity", defaults["growth_velocity"]))
         growth_xi_c = float(first.get("xi_c", defaults["xi_c"]))
     jkr = (config.get("contacts", {}).get("models") or {}).get("jkr") or {}
-    defaults = choice_defaults()
+    defaults = _choice_defaults()
     choices = {fact: get_dotted(config, key, defaults[fact]) for fact, key in CHOICES.items()}
     return {
         "beta": beta,

@@ -14,10 +14,12 @@ sticking efficiency and of each energy channel, with its standard deviation.
 
 from __future__ import annotations
 
+import json
 from collections import defaultdict
+from functools import lru_cache
 from typing import Any
 
-from grainsim.sweeps.figures import CHOICES, ENERGY_CHANNELS, choice_defaults
+from grainsim.sweeps.figures import ENERGY_CHANNELS
 from grainsim.validation.campaigns import Entry, runs_done
 from grainsim.validation.markdown import table
 from grainsim.validation.spread import Spread, spread_text
@@ -50,22 +52,31 @@ def flat(data: Any, prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def with_choice_defaults(config: dict[str, Any]) -> dict[str, Any]:
-    """A flat config with the default of every modelling choice it lacks (a config resolved
-    before the option existed), where it has the block the choice belongs to."""
-    out = dict(config)
-    defaults = choice_defaults()
-    for fact, key in CHOICES.items():
-        block = key.rpartition(".")[0] + "."
-        if key not in out and any(k.startswith(block) for k in config):
-            out[key] = defaults[fact]
-    return out
+@lru_cache(maxsize=None)
+def _resolved_now(config_json: str) -> dict[str, Any] | None:
+    """A stored resolved config as this grainsim resolves it (every option's default filled in,
+    those added since it was stored too), flat; None when it no longer loads."""
+    from grainsim.config import load_config
+    from grainsim.configtools import unstructure
+    from grainsim.errors import UserError
+
+    try:
+        return flat(unstructure(load_config(json.loads(config_json))))
+    except (UserError, ValueError, TypeError):
+        return None
 
 
 def differences(a: dict, b: dict) -> dict[str, tuple]:
-    """Config key -> (value in a, value in b) for every key where the resolved configs differ
-    (a choice a config lacks counts at its default)."""
-    fa, fb = with_choice_defaults(flat(a)), with_choice_defaults(flat(b))
+    """Config key -> (value in a, value in b) for every key where the resolved configs differ.
+
+    A config stored before an option existed lacks its key: where one of the two has keys the
+    other lacks, both are resolved again by this grainsim (which fills in the defaults), unless
+    one no longer loads."""
+    fa, fb = flat(a), flat(b)
+    if set(fa) != set(fb):
+        again = [_resolved_now(json.dumps(c, sort_keys=True)) for c in (a, b)]
+        if None not in again:
+            fa, fb = again
     return {k: (fa.get(k), fb.get(k)) for k in sorted(set(fa) | set(fb))
             if k.split(".")[0] not in IGNORED and fa.get(k) != fb.get(k)}
 
