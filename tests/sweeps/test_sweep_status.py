@@ -82,6 +82,9 @@ def test_the_command(store_dir, tmp_path):
     out, _, _ = store_dir
     done = subprocess.run(grainsim_command("sweep", "status", out), capture_output=True, text=True)
     assert done.returncode == 0 and "2 done, 2 running" in done.stdout
+    # a directory of results directories: each of them
+    parent = subprocess.run(grainsim_command("sweep", "status", out.parent), capture_output=True, text=True)
+    assert parent.returncode == 0 and parent.stdout.startswith(f"{out} (")
     missing = subprocess.run(grainsim_command("sweep", "status", tmp_path / "nowhere"), capture_output=True, text=True)
     assert missing.returncode == 2 and "no sweep results in" in missing.stderr
     wrong = subprocess.run(grainsim_command("sweep", "status", out, "--workers", "2"), capture_output=True, text=True)

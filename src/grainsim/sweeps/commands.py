@@ -131,9 +131,10 @@ def _sweep_export(args) -> int:
 
 
 def _sweep_status(directories) -> int:
-    from grainsim.sweeps.status import format_status, sweep_status
+    from grainsim.sweeps.status import format_status, results_directories, sweep_status
 
-    print("\n".join(format_status(sweep_status(d)) for d in directories))
+    found = [d for given in directories for d in results_directories(given)]
+    print("\n".join(format_status(sweep_status(d)) for d in found))
     return 0
 
 

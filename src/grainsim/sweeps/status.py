@@ -115,6 +115,16 @@ def _running(store, directory: Path, row: dict) -> Running:
     return attrs.evolve(base, checkpoint_written=written, reached=steps * dt, max_time=max_time)
 
 
+def results_directories(directory: str | Path) -> list[Path]:
+    """``directory`` if it holds a results store, else its subdirectories that do (so that
+    ``validation`` names every campaign), else ``directory`` (whose status then says it has none)."""
+    directory = Path(directory)
+    if (directory / "results.sqlite").is_file():
+        return [directory]
+    inside = sorted(p.parent for p in directory.glob("*/results.sqlite"))
+    return inside or [directory]
+
+
 def sweep_status(directory: str | Path) -> SweepStatus:
     """Where the sweep whose results are in ``directory`` stands."""
     directory = Path(directory)
