@@ -43,6 +43,8 @@ class Running:
 
 @attrs.frozen
 class SweepStatus:
+    """Where the sweep of one results directory stands (:func:`sweep_status`)."""
+
     directory: Path
     name: str | None
     counts: dict
@@ -55,6 +57,7 @@ class SweepStatus:
 
     @property
     def to_go(self) -> int:
+        """Runs not finished yet: pending and running (failed ones wait for ``--retry-failed``)."""
         return self.counts.get("pending", 0) + self.counts.get("running", 0)
 
 
@@ -103,11 +106,11 @@ def _running(store, directory: Path, row: dict) -> Running:
     if local.is_file():
         steps, written = _checkpoint_steps(local), local.stat().st_mtime
     else:
-        carried = store.conn.execute("SELECT written FROM checkpoints WHERE point_id = ?", (point_id,)).fetchone()
-        data = store.carried_checkpoint(point_id) if carried else None
+        written = store.carried_checkpoint_written(point_id)
+        data = store.carried_checkpoint(point_id) if written is not None else None
         if data is None:
             return base
-        steps, written = _checkpoint_steps(data), carried["written"]
+        steps = _checkpoint_steps(data)
     timing = _time_per_step(json_column(store.path, row, "config")) if steps is not None else None
     if timing is None:
         return attrs.evolve(base, checkpoint_written=written)

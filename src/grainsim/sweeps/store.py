@@ -359,6 +359,11 @@ class Store:
                 (point_id, written, zlib.compress(data, 6)),
             )
 
+    def carried_checkpoint_written(self, point_id: str) -> float | None:
+        """When the checkpoint the store holds for ``point_id`` was written (Unix time), or None."""
+        row = self.conn.execute("SELECT written FROM checkpoints WHERE point_id = ?", (point_id,)).fetchone()
+        return None if row is None or not isinstance(row["written"], (int, float)) else float(row["written"])
+
     def carried_checkpoint(self, point_id: str) -> bytes | None:
         """The checkpoint file the store holds for ``point_id``, or None (none, or a copy that
         is not what :meth:`keep_checkpoint` wrote: the run then starts again, as from a damaged
