@@ -172,3 +172,27 @@ def test_broken_necks_per_initial_neck_and_their_fit(bcca):
     fit = figures.neck_fits(runs)["rolling"]
     assert fit.exponent == pytest.approx(0.5) and fit.prefactor == pytest.approx(0.2 * 10 * 0.7)
     assert fit.points == 9 and fit.left_out == 0
+
+
+def test_a_short_log_axis_gets_plain_ticks_a_long_one_keeps_its_decades():
+    """Vc from 3.2 to 50 m/s: ticks at 5, 10, 20, 50 written plainly, no minor labels (matplotlib's
+    own labels the minor ticks 3 x 10^0, 4 x 10^0 ... into each other); six decades stay as they were."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from grainsim.sweeps.figures import _plain_log_ticks
+
+    fig = Figure()
+    FigureCanvasAgg(fig)
+    short, long = fig.subplots(1, 2)
+    short.plot([3.2, 50.0], [1.0, 0.5])
+    short.set_xscale("log")
+    long.plot([1e-3, 1e3], [1.0, 2.0])
+    long.set_xscale("log")
+    before = type(long.xaxis.get_major_formatter())
+    _plain_log_ticks(fig)
+    fig.canvas.draw()
+    labels = [t.get_text() for t in short.xaxis.get_ticklabels() if t.get_visible() and t.get_text()]
+    assert set(labels) >= {"5", "10", "20", "50"}
+    assert not [t.get_text() for t in short.xaxis.get_ticklabels(minor=True) if t.get_text()]
+    assert type(long.xaxis.get_major_formatter()) is before

@@ -251,7 +251,29 @@ def _new_figure(ncols: int, nrows: int = 1, width: float = 4.6, height: float = 
     return fig, axes
 
 
+PLAIN_LOG_DECADES = 2.5
+"""A log axis spanning fewer decades than this gets plain ticks at 1, 2, 5 x 10^k."""
+
+
+def _plain_log_ticks(fig) -> None:
+    """Label the log axes of ``fig`` that span few decades at 1, 2, 5 x 10^k as plain numbers
+    (10, 20, 50), with no minor labels: matplotlib labels the minor ticks of a short log axis in
+    scientific notation, and at 3, 4, 6 x 10^0 they run into each other."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    for ax in fig.axes:
+        for axis, scale, limits in ((ax.xaxis, ax.get_xscale(), ax.get_xlim()),
+                                    (ax.yaxis, ax.get_yscale(), ax.get_ylim())):
+            low, high = sorted(limits)
+            if scale != "log" or low <= 0 or math.log10(high / low) >= PLAIN_LOG_DECADES:
+                continue
+            axis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+            axis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+            axis.set_minor_formatter(NullFormatter())
+
+
 def _save(fig, out: str | Path) -> None:
+    _plain_log_ticks(fig)
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=120)
     with atomic_output(out) as stream:
