@@ -453,7 +453,10 @@ def fig_energy_vs_beta(runs, args):
         ax.set_title(", ".join(_fmt(f, v) for f, v in zip(panel_facts, key)) or "all runs", fontsize=9)
     for ax in flat[len(panels):]:
         ax.set_visible(False)
-    flat[0].legend(fontsize=6, loc="upper left")
+    # Below the panels (inside one, it hid the bars of the lowest betas), as wide as they are.
+    columns = min(4, 2 * ncols)
+    fig.set_figheight(fig.get_figheight() + 0.2 + 0.17 * math.ceil(len(ENERGY_CHANNELS) / columns))
+    fig.legend(*flat[0].get_legend_handles_labels(), fontsize=7, loc="outside lower center", ncols=columns)
     fig.suptitle("energy partition against beta (means; error bars: std of each channel)", fontsize=10)
     return fig, f"{len(runs)} runs, {len(panels)} panels"
 
