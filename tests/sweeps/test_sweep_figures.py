@@ -196,3 +196,12 @@ def test_a_short_log_axis_gets_plain_ticks_a_long_one_keeps_its_decades():
     assert set(labels) >= {"5", "10", "20", "50"}
     assert not [t.get_text() for t in short.xaxis.get_ticklabels(minor=True) if t.get_text()]
     assert type(long.xaxis.get_major_formatter()) is before
+
+
+def test_a_series_label_leaves_out_the_facts_a_series_does_not_have():
+    from grainsim.sweeps.figures import _series_label
+
+    facts = ["generator", "vg", "growth_xi_c"]
+    assert _series_label(facts, ("bcca", None, None)) == "aggregate = bcca"
+    assert _series_label(facts, ("compacted", 3.0, 2e-10)) == "aggregate = compacted, Vg (m/s) = 3, xi_c (growth) = 2 A"
+    assert _series_label(["vg"], (None,)) == "vg -"          # nothing else to tell it by

@@ -281,7 +281,21 @@ def _save(fig, out: str | Path) -> None:
 
 
 def _series_label(series_facts, key) -> str:
-    return ", ".join(_fmt(f, v) for f, v in zip(series_facts, key)) or "all runs"
+    """The facts that tell a series apart, without those it does not have (a BCCA run has no Vg)
+    unless nothing else is left."""
+    shown = [_fmt(f, v) for f, v in zip(series_facts, key) if v is not None]
+    return ", ".join(shown or [_fmt(f, v) for f, v in zip(series_facts, key)]) or "all runs"
+
+
+def _legend_below(fig, ax) -> None:
+    """``ax``'s legend below the panels of ``fig`` (inside a panel it covers points), the figure
+    taller by its rows."""
+    handles, labels = ax.get_legend_handles_labels()
+    if not handles:
+        return
+    columns = min(len(handles), 4, 2 * sum(a.get_visible() for a in fig.axes))
+    fig.set_figheight(fig.get_figheight() + 0.15 + 0.17 * math.ceil(len(handles) / columns))
+    fig.legend(handles, labels, fontsize=7, loc="outside lower center", ncols=columns)
 
 
 def _need(runs: list[Run], key: str, observer: str, figure: str) -> None:
@@ -339,7 +353,7 @@ def _line_panels(runs, figure, x_of, x_label, panels, x_facts, ignore=(), log_x=
         if panel.line is not None:
             ax.axhline(panel.line, color="k", ls="--", lw=0.8)
         ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=7)
+    _legend_below(fig, axes[0][0])
     fig.suptitle(title or figure, fontsize=10)
     return fig, f"{len(runs)} runs, {n_points} points"
 
@@ -453,10 +467,8 @@ def fig_energy_vs_beta(runs, args):
         ax.set_title(", ".join(_fmt(f, v) for f, v in zip(panel_facts, key)) or "all runs", fontsize=9)
     for ax in flat[len(panels):]:
         ax.set_visible(False)
-    # Below the panels (inside one, it hid the bars of the lowest betas), as wide as they are.
-    columns = min(4, 2 * ncols)
-    fig.set_figheight(fig.get_figheight() + 0.2 + 0.17 * math.ceil(len(ENERGY_CHANNELS) / columns))
-    fig.legend(*flat[0].get_legend_handles_labels(), fontsize=7, loc="outside lower center", ncols=columns)
+    # Inside a panel it hid the bars of the lowest betas.
+    _legend_below(fig, flat[0])
     fig.suptitle("energy partition against beta (means; error bars: std of each channel)", fontsize=10)
     return fig, f"{len(runs)} runs, {len(panels)} panels"
 
