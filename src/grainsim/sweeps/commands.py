@@ -16,7 +16,6 @@ status 2. ``grainsim sweep`` exits with 1 when runs failed.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
