@@ -1,7 +1,6 @@
 """What the 2D steady pass may write into the contact state: each handled contact's new steady
 slot (its model's ``steady_slot``), with the value it left in ``csteady``; nothing else."""
 
-import numpy as np
 
 from grainsim.kernel.template import HANDLED, S_VALUE
 

@@ -4,7 +4,6 @@ import json
 import subprocess
 import sys
 
-import pytest
 
 from grainsim.cli import main
 from grainsim.testing import approx

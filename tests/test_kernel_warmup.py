@@ -5,7 +5,6 @@ a literal, another array layout), the run would compile a second
 specialisation and the helper would save nothing: these tests fail then.
 """
 
-import numpy as np
 import pytest
 
 import grainsim

@@ -1,5 +1,4 @@
 import numpy as np
-import pytest
 
 from grainsim.analysis import classify_outcome, fragment_labels, outcome_is_final, separation_speed
 from grainsim.testing import approx

@@ -5,7 +5,6 @@ small simulated collisions (stopped by the proof, or run to max_time: same outco
 import math
 
 import numpy as np
-import pytest
 from pytest import approx
 from scipy.integrate import quad
 

@@ -6,7 +6,6 @@ a back end that runs nothing.
 
 import json
 import sqlite3
-import subprocess
 import sys
 import time
 from pathlib import Path

@@ -4,7 +4,6 @@ import math
 
 import attrs
 
-import numpy as np
 import pytest
 
 from sweep_helpers import CONFIGS, write_sweep

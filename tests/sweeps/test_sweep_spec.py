@@ -1,6 +1,5 @@
 """Sweep files: points, seeds, ids, shorten, and errors that name the file, the key and what was expected."""
 
-from pathlib import Path
 
 import pytest
 import yaml

@@ -13,7 +13,6 @@ config-path tests load the same kernels.
 import math
 
 import numpy as np
-import pytest
 
 from grainsim.contact import kernel_models
 from grainsim.kernel.codegen import kernel_source

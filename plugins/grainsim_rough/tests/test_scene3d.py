@@ -29,7 +29,6 @@ from grainsim.testing import approx, momenta
 from grainsim_jkr import law as jkr_law
 from grainsim_jkr.model import MODEL as JKR
 from grainsim_jkr.model import JKRParams, jkr_constants
-from grainsim_rough import law3d
 from grainsim_rough.model import MODEL as ROUGH
 from grainsim_rough.model import RoughParams
 from grainsim_rough.tests.scarring import MODEL as SCARRING
