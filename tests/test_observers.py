@@ -76,3 +76,16 @@ def test_connected_means_one_fragment_holds_most_of_both_aggregates():
     assert not connected(sim, swapped)
     assert connected(sim, merged)
     assert not connected(sim, np.array([0, 0, 0, 0, 1, 1, 1, 1]))
+
+
+def test_a_snapshot_at_the_run_s_end_is_one_panel():
+    """A requested time at max_time and the final state are the same frame: one panel, not two
+    (times [0, 95] of a 95 T_n run: two panels)."""
+    from grainsim.api import Run
+
+    config = grainsim.load_config({**BASE, "observers": {"snapshots": {"times": [0, 95]}}})
+    run = Run(config, None)
+    run.loop(progress=False, checkpoint_steps=None)
+    snapshots = next(o for o in run.observers if o.name == "snapshots")
+    snapshots.finish(run.sim, run.context)
+    assert [f["time_label"] for f in snapshots.frames] == ["t = 0 $T_n$", "t = 95 $T_n$"]

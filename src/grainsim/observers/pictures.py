@@ -48,7 +48,8 @@ class SnapshotParams:
     """When to draw the state."""
 
     times: list[float] = attrs.field(factory=lambda: [0.0, 500.0, 2000.0], validator=ordered_times)
-    """Times (T_n) of the panels; the final state is always added as the last panel."""
+    """Times (T_n) of the panels; the final state is always the last panel (in place of a
+    requested time that reads the same, such as the run's end)."""
     file: str = attrs.field(default="snapshots.png", validator=file_name)
 
     def check_config(self, config) -> None:
@@ -93,7 +94,12 @@ class SnapshotObserver(Observer):
     def finish(self, sim, context) -> dict:
         from grainsim.analysis import plot_snapshots
 
-        self.frames.append(frame_of(sim, context))
+        final = frame_of(sim, context)
+        # A time requested at the run's end (drawn a step or so before it) and the final state
+        # would be two panels of one label: the final state takes the panel.
+        if self.frames and self.frames[-1]["time_label"] == final["time_label"]:
+            self.frames.pop()
+        self.frames.append(final)
         if context.out is None:
             return {}
         path = context.out / self.params.file
