@@ -13,7 +13,6 @@ import functools
 import math
 import types
 import typing
-from pathlib import Path
 
 import attrs
 
