@@ -13,9 +13,11 @@ expected.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import stat
+import warnings
 import zipfile
 import zlib
 
@@ -54,9 +56,20 @@ def _open(path: str, what: str) -> zipfile.ZipFile:
         raise InputError(f"{path}: not an .npz archive ({exc}); expected {what}") from None
 
 
+@contextlib.contextmanager
+def quiet_parse():
+    """A context in which numpy's parse of a damaged member header stays silent: the tokenizer
+    warns about escape sequences in the bytes (DeprecationWarning, SyntaxWarning) before the
+    parse fails, which would print Python warnings about a user's file."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        warnings.simplefilter("ignore", SyntaxWarning)
+        yield
+
+
 def _header(archive: zipfile.ZipFile, info: zipfile.ZipInfo):
     """(shape, dtype, header length) of a member, read without touching its data."""
-    with archive.open(info) as stream:
+    with archive.open(info) as stream, quiet_parse():
         version = npy.read_magic(stream)
         if version == (1, 0):
             shape, _, dtype = npy.read_array_header_1_0(stream)

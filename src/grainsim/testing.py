@@ -88,3 +88,13 @@ def assert_minus_gradient(pair, h: float, tolerance: float, a: float = 1e-6):
     force, torque1, torque2 = minus_gradients(pair, h, a)
     for exact, difference in ((f, force), (m1, torque1), (m2, torque2)):
         assert np.allclose(difference, exact, rtol=0, atol=tolerance * np.abs(exact).max())
+
+
+def npy_member_with_bad_escape() -> bytes:
+    """An .npy member whose header text holds an invalid escape sequence, its length right so
+    that numpy parses it: Python's parser warns about the escape (DeprecationWarning;
+    SyntaxWarning from Python 3.12) before numpy's parse fails on the dtype. For the tests that
+    a damaged archive is refused without Python warnings."""
+    text = "{'descr': '<U\\o', 'fortran_order': False, 'shape': (), }"
+    text += " " * (127 - 10 - len(text)) + "\n"
+    return b"\x93NUMPY\x01\x00" + len(text).to_bytes(2, "little") + text.encode()

@@ -131,6 +131,22 @@ def test_not_an_archive_raises_value_error(tmp_path):
         load_aggregate(path)
 
 
+def test_a_member_header_with_a_bad_escape_is_refused_without_a_python_warning(tmp_path):
+    import warnings
+    import zipfile
+
+    from grainsim.testing import npy_member_with_bad_escape
+
+    path = tmp_path / "escape.npz"
+    with zipfile.ZipFile(path, "w") as archive:
+        archive.writestr("positions.npy", npy_member_with_bad_escape())
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        with pytest.raises(ValueError, match="escape.npz"):
+            load_aggregate(path)
+    assert not caught, [str(w.message) for w in caught]
+
+
 def test_single_npy_array_raises_value_error(tmp_path):
     path = tmp_path / "array.npy"
     np.save(path, np.zeros(3))

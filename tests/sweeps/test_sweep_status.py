@@ -89,3 +89,19 @@ def test_the_command(store_dir, tmp_path):
     assert missing.returncode == 2 and "no sweep results in" in missing.stderr
     wrong = subprocess.run(grainsim_command("sweep", "status", out, "--workers", "2"), capture_output=True, text=True)
     assert wrong.returncode == 2 and "takes results directories only, not --workers" in wrong.stderr
+
+
+def test_a_checkpoint_header_with_a_bad_escape_reads_as_no_time_and_warns_nothing():
+    import warnings
+    import zipfile
+
+    from grainsim.sweeps.status import _checkpoint_steps
+    from grainsim.testing import npy_member_with_bad_escape
+
+    stream = io.BytesIO()
+    with zipfile.ZipFile(stream, "w") as archive:
+        archive.writestr("header.npy", npy_member_with_bad_escape())
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert _checkpoint_steps(stream.getvalue()) is None
+    assert not caught, [str(w.message) for w in caught]

@@ -19,6 +19,7 @@ from pathlib import Path
 import attrs
 import numpy as np
 
+from grainsim.npzfile import quiet_parse
 from grainsim.sweeps.store import json_column, open_store
 
 HEADER_BYTES = 1 << 28
@@ -63,16 +64,18 @@ class SweepStatus:
 
 def _checkpoint_steps(data: bytes | Path) -> int | None:
     """The ``steps`` of a checkpoint's header (grainsim.checkpoint), reading that member only;
-    None for anything that is not a readable checkpoint."""
+    None for anything that is not a readable checkpoint. numpy parses a member's header with
+    Python's tokenizer and ast, which raise many kinds of error on damaged bytes (see
+    grainsim.npzfile): any of them means no time to show."""
     try:
         with zipfile.ZipFile(io.BytesIO(data) if isinstance(data, bytes) else data) as archive:
             member = archive.getinfo("header.npy")
             if member.file_size > HEADER_BYTES:
                 return None
-            with archive.open(member) as stream:
+            with archive.open(member) as stream, quiet_parse():
                 header = np.lib.format.read_array(stream, allow_pickle=False)
         steps = json.loads(str(header)).get("steps")
-    except (OSError, KeyError, ValueError, MemoryError, zipfile.BadZipFile, AttributeError, RecursionError):
+    except Exception:
         return None
     return steps if isinstance(steps, int) and steps >= 0 else None
 
