@@ -51,16 +51,19 @@ def prepare(config, profile: bool = False, threads: int = 1) -> tuple[Simulation
     scene = SCENES[config.scene].build(config)
     radius = config.grains.radius
     scene.check_overlaps(config.run.max_overlap * radius)
-    mass = config.material.grain_mass(radius)
-    dt_spring, period = "explicit (run.dt)", None
-    if config.run.dt is not None:
-        dt = config.run.dt
-    else:
-        dt, dt_spring, period = choose_time_step(
-            scene.models, config.material, radius, mass, config.grains.moment_of_inertia(mass), config.run.dt_factor
-        )
+    dt, dt_spring, period = time_step(config, scene.models)
     sim = Simulation(scene, dt, config.run.skin * radius, profile, threads=threads)
     return sim, {"dt_s": dt, "dt_spring": dt_spring, "dt_spring_period_s": period}
+
+
+def time_step(config, models) -> tuple[float, str, float | None]:
+    """(dt, the spring that set it, its period) of a config whose scene has ``models``: ``run.dt``
+    if given, else ``run.dt_factor`` times the shortest spring period (grainsim.timestep)."""
+    if config.run.dt is not None:
+        return config.run.dt, "explicit (run.dt)", None
+    mass = config.material.grain_mass(config.grains.radius)
+    return choose_time_step(models, config.material, config.grains.radius, mass,
+                            config.grains.moment_of_inertia(mass), config.run.dt_factor)
 
 
 def max_steps(config, dt: float, unit: float) -> int:

@@ -83,23 +83,18 @@ def _checkpoint_steps(data: bytes | Path) -> int | None:
 def _time_per_step(config: dict) -> tuple[float, float] | None:
     """(dt in time units, max_time) of a stored resolved config, as ``grainsim.api.prepare`` sets
     them; None when this grainsim cannot load it."""
+    from grainsim.api import time_step
     from grainsim.config import load_config
     from grainsim.errors import UserError
     from grainsim.scenes import scene_models
-    from grainsim.timestep import choose_time_step, time_unit
+    from grainsim.timestep import time_unit
 
     try:
         cfg = load_config(config)
     except (UserError, ValueError, TypeError):
         return None
-    radius = cfg.grains.radius
-    dt = cfg.run.dt
-    if dt is None:
-        models, _, _ = scene_models(cfg)
-        mass = cfg.material.grain_mass(radius)
-        dt = choose_time_step(models, cfg.material, radius, mass, cfg.grains.moment_of_inertia(mass),
-                              cfg.run.dt_factor)[0]
-    return dt / time_unit(cfg.material, radius), cfg.run.max_time
+    dt = time_step(cfg, scene_models(cfg)[0])[0]
+    return dt / time_unit(cfg.material, cfg.grains.radius), cfg.run.max_time
 
 
 def _running(store, directory: Path, row: dict) -> Running:
