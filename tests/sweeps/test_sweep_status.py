@@ -109,8 +109,8 @@ def test_a_checkpoint_header_with_a_bad_escape_reads_as_no_time_and_warns_nothin
 
 def test_the_committed_campaign_stores_read():
     """The validation campaigns' committed stores (every one under validation/): statuses that
-    add up to the points, medians of the finished runs, running points with their checkpoints
-    carried by the store (the run directories are not committed)."""
+    add up to the points, medians of the finished runs; their running points have no checkpoint
+    there (neither the run directories nor the carried copies are committed)."""
     from sweep_helpers import REPO
     from grainsim.sweeps.status import results_directories
 
@@ -120,6 +120,5 @@ def test_the_committed_campaign_stores_read():
         status = sweep_status(directory)
         assert sum(status.counts.values()) > 0 and status.counts["done"] > 0
         assert status.wall_median > 0
-        for running in status.running:
-            assert running.reached is None or 0 <= running.reached <= running.max_time
+        assert all(running.checkpoint_written is None for running in status.running)
         assert format_status(status).startswith(f"{directory} (")
