@@ -87,6 +87,8 @@ def test_the_command(store_dir, tmp_path):
     assert parent.returncode == 0 and parent.stdout.startswith(f"{out} (")
     missing = subprocess.run(grainsim_command("sweep", "status", tmp_path / "nowhere"), capture_output=True, text=True)
     assert missing.returncode == 2 and "no sweep results in" in missing.stderr
+    store_file = subprocess.run(grainsim_command("sweep", "status", out / "results.sqlite"), capture_output=True, text=True)
+    assert store_file.returncode == 2 and f"is a file: pass its folder, {out}" in store_file.stderr
     wrong = subprocess.run(grainsim_command("sweep", "status", out, "--workers", "2"), capture_output=True, text=True)
     assert wrong.returncode == 2 and "takes results directories only, not --workers" in wrong.stderr
 
