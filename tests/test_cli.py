@@ -42,6 +42,13 @@ def test_run_writes_summary_and_resolved_config(tmp_path):
     assert (out / "energy.csv").read_text().startswith("step,")
 
 
+def test_an_outcome_cut_short_by_max_steps_is_printed_as_not_final(tmp_path, capsys):
+    config = tmp_path / "pair.yaml"
+    config.write_text("scene: pair\npair: {velocity: 0.5}\nrun: {max_time: 8, max_steps: 5}\nobservers: [outcome]\n")
+    assert main(["run", str(config), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    assert "(not final: the run ended at 0 of 8 T_n, stopped by max_steps)" in " ".join(capsys.readouterr().err.split())
+
+
 def test_constants_json_has_documented_keys():
     done = run_cli("constants", "--json", "--beta", "0.7")
     assert done.returncode == 0

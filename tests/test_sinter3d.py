@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import grainsim
-from grainsim.api import max_steps, prepare
+from grainsim.api import prepare
 from grainsim.testing import momenta, run_with_momenta
-from grainsim.timestep import time_unit
+from grainsim.timestep import max_steps, time_unit
 from grainsim_jkr import law as jkr_law
 from grainsim_sinter import geometry
 

@@ -25,7 +25,7 @@ from grainsim.registry import registry
 from grainsim.kernel import warmup
 from grainsim.scenes import SCENES, scene_dimensions, scene_models
 from grainsim.simulation import Simulation, SimulationError, threads_for
-from grainsim.timestep import TIME_UNIT, choose_time_step, time_unit
+from grainsim.timestep import TIME_UNIT, choose_time_step, max_steps, steps_to_max_time, time_unit
 
 
 @attrs.define(eq=False)
@@ -66,12 +66,6 @@ def time_step(config, models) -> tuple[float, str, float | None]:
                             config.grains.moment_of_inertia(mass), config.run.dt_factor)
 
 
-def max_steps(config, dt: float, unit: float) -> int:
-    """Steps to max_time, capped by max_steps."""
-    steps = math.ceil(config.run.max_time * unit / dt)
-    return min(steps, config.run.max_steps) if config.run.max_steps is not None else steps
-
-
 class PhaseClock:
     """Wall seconds spent per phase of a run (the summary's ``wall_seconds_by_phase``)."""
 
@@ -104,7 +98,8 @@ class Run:
         for obs in self.observers:
             obs.start(self.sim, self.context)
         self.total = max_steps(config, self.sim.dt, self.unit)
-        self.stopped_by = "max_time"
+        # A run that run.max_steps ends before max_time must not read as one that got there.
+        self.stopped_by = "max_time" if self.total == steps_to_max_time(config, self.sim.dt, self.unit) else "max_steps"
         self.wall_before = 0.0  # wall time of the run's earlier lives (resumed runs)
         self.cpu_before = 0.0  # their CPU time; None when a life before did not count it
         self.resumed_from_tn = None

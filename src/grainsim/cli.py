@@ -57,7 +57,10 @@ def _cmd_run(args) -> int:
     )
     if "outcome" in s:
         sticking = f", sticking efficiency {s['sticking_efficiency']:.3f}" if "sticking_efficiency" in s else ""
-        console.print(f"outcome: [bold]{s['outcome']}[/]{sticking}")
+        provisional = "" if s.get("outcome_final", True) else (
+            f" [yellow](not final: the run ended at {s['simulated_time_tn']:.0f} of {result.config.run.max_time:g} T_n, "
+            f"stopped by {s['stopped_by']})[/]")
+        console.print(f"outcome: [bold]{s['outcome']}[/]{sticking}{provisional}")
     console.print(f"results in {out}/ (summary.json, config.resolved.yaml)")
     return 0
 

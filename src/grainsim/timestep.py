@@ -56,3 +56,14 @@ def choose_time_step(
     periods = spring_periods(models, material, radius, mass, inertia)
     name = min(periods, key=periods.get)
     return factor * periods[name], name, periods[name]
+
+
+def steps_to_max_time(config, dt: float, unit: float) -> int:
+    """Steps from t = 0 to ``run.max_time`` (in units of ``unit`` seconds), whatever ``run.max_steps`` says."""
+    return math.ceil(config.run.max_time * unit / dt)
+
+
+def max_steps(config, dt: float, unit: float) -> int:
+    """Steps to max_time, capped by max_steps."""
+    steps = steps_to_max_time(config, dt, unit)
+    return min(steps, config.run.max_steps) if config.run.max_steps is not None else steps

@@ -101,10 +101,11 @@ def test_a_model_without_bounds_is_never_proven():
     assert verdict(grains([[0, 0], [3, 0]], [[-1, 0], [1, 0]]), bounds=unknown)
 
 
-def run_pair(velocity, stop, max_time=400):
+def run_pair(velocity, stop, max_time=400, max_steps=None):
     config = grainsim.load_config({
         "scene": "pair", "pair": {"velocity": velocity, "bonded": False, "separation": 2.2},
-        "run": {"max_time": max_time}, "observers": {"fragments": {}, "outcome": {"stop": stop, "interval": 2}},
+        "run": {"max_time": max_time, "max_steps": max_steps},
+        "observers": {"fragments": {}, "outcome": {"stop": stop, "interval": 2}},
     })
     return grainsim.run(config).summary
 
@@ -119,6 +120,20 @@ def test_a_bouncing_pair_stops_once_proven_and_agrees_with_the_full_run():
     for key in ("fragments", "sticking_efficiency", "outcome"):
         assert stopped[key] == full[key], key
     assert stopped["fragments"] == 2 and stopped["outcome_final"] and full["outcome_final"]
+
+
+def test_a_run_cut_by_max_steps_says_so():
+    """``run.max_steps`` ending a run before max_time reads as such: ``stopped_by`` is
+    ``max_steps``, and the outcome is final only where the proof, whose horizon stays
+    max_time, showed it (before, the cut read as max_time and every outcome as final)."""
+    full = run_pair(30.0, "never")
+    approaching = run_pair(30.0, "never", max_steps=10)
+    assert approaching["stopped_by"] == "max_steps" and not approaching["outcome_final"]
+    assert approaching["proof_stop_time_tn"] is None
+    past_the_proof = run_pair(30.0, "never", max_steps=full["steps"] // 4)
+    assert full["proof_stop_time_tn"] < past_the_proof["simulated_time_tn"] < 400 / 3
+    assert past_the_proof["stopped_by"] == "max_steps" and past_the_proof["outcome_final"]
+    assert past_the_proof["proof_stop_time_tn"] == full["proof_stop_time_tn"]
 
 
 def test_a_pair_that_sticks_below_its_break_energy_is_proven():

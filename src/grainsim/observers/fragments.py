@@ -18,6 +18,7 @@ from grainsim.analysis import (
 )
 from grainsim.analysis.stoprule import bounds_of, proven_final
 from grainsim.observers import Observer, checked
+from grainsim.timestep import steps_to_max_time
 from grainsim.validators import fraction, one_of, positive
 
 
@@ -148,11 +149,8 @@ class OutcomeObserver(Observer):
     def start(self, sim, context):
         self.initial_approach = approach_speed(sim)
         self.every = self.steps_of(self.params.interval, sim, context)
-        run = context.config.run
-        steps = math.ceil(run.max_time * context.time_unit / sim.dt)
-        if run.max_steps is not None:
-            steps = min(steps, run.max_steps)
-        self.end_time = steps * sim.dt
+        # The proof's horizon and "final" are about max_time, which run.max_steps may cut short.
+        self.end_time = steps_to_max_time(context.config, sim.dt, context.time_unit) * sim.dt
         scene = sim.scene
         self.bounds = bounds_of(scene.models, scene.material, scene.law_radii, scene.reference_radius, scene.touch)
 
