@@ -117,11 +117,12 @@ def test_stop_rule_table(done):
 def test_sensitivity_table(done):
     rows = rows_of(done["text"], "sensitivity")["beta 0.7, 10 m/s, xi_c 2 A"]
     by_choice = {r[0]: r for r in rows}
-    assert by_choice["default (absolute values)"][1:4] == ["2 of 2 runs done", "0.600 +- 0.000", "0.300 +- 0.000"]
-    # 'geometric' adds 0.1 x seed (seeds 1, 2: +0.15 +- 0.0707) and 0.02 of rolling friction
+    assert by_choice["default (absolute values)"][1:5] == ["2 of 2 runs done", "bouncing 2", "0.600 +- 0.000",
+                                                           "0.300 +- 0.000"]
+    # 'geometric' adds 0.1 x seed (seeds 1, 2: +0.15 +- 0.0707, seed 2 past 0.75: sticking) and 0.02 of rolling friction
     geometric = by_choice["sinter.shrinkage_law: source -> geometric"]
-    assert geometric[1:4] == ["2 of 2 seeds", "+0.150 +- 0.071", "+0.020 +- 0.000"]
-    assert by_choice["run.dt_factor: 0.02 -> 0.01"][2] == "-0.050 +- 0.000"
+    assert geometric[1:5] == ["2 of 2 seeds", "1 of 2: bouncing -> sticking 1", "+0.150 +- 0.071", "+0.020 +- 0.000"]
+    assert by_choice["run.dt_factor: 0.02 -> 0.01"][2:4] == ["none of 2", "-0.050 +- 0.000"]
     assert len(rows) == 3
 
 

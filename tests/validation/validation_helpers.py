@@ -104,14 +104,15 @@ def make_bcca(results: Path, **kwargs):
 
 
 def sensitivity_summary(config) -> dict:
-    """SE 0.6 by default; shrinkage 'geometric' adds 0.1 x seed, dt_factor 0.01 takes 0.05; rolling
-    friction 0.3 by default, +0.02 with 'geometric'."""
+    """SE 0.6 by default; shrinkage 'geometric' adds 0.1 x seed, dt_factor 0.01 takes 0.05; outcome
+    sticking from SE 0.75 up, else bouncing; rolling friction 0.3 by default, +0.02 with 'geometric'."""
     seed = config["seed"]
     geometric = config["sinter"]["shrinkage_law"] == "geometric"
     fine = config["run"]["dt_factor"] == 0.01
     se = 0.6 + (0.1 * seed if geometric else 0.0) - (0.05 if fine else 0.0)
     summary = bcca_summary(config)
     summary["sticking_efficiency"] = se
+    summary["outcome"] = "sticking" if se >= 0.75 else "bouncing"
     summary["energy_fractions"]["rolling_friction"] = 0.3 + (0.02 if geometric else 0.0)
     return summary
 

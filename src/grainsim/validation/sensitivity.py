@@ -8,14 +8,15 @@ from the others' in the fewest keys in total (the centre of the star of
 one-change points; ties: the first in the sweep), and each other point's
 *choice* is the set of config keys in which it differs from that default,
 read from the resolved configs stored with the rows. Per (case, choice) the
-table gives the mean change, over the seeds where both runs are done, of the
-sticking efficiency and of each energy channel, with its standard deviation.
+table gives how many of the seeds where both runs are done the choice moved to
+another outcome class, and the mean change over those seeds of the sticking
+efficiency and of each energy channel, with its standard deviation.
 """
 
 from __future__ import annotations
 
 import json
-from collections import defaultdict
+from collections import Counter, defaultdict
 from functools import lru_cache
 from typing import Any
 
@@ -104,6 +105,21 @@ def _channels(summary: dict) -> dict[str, float | None]:
     return out
 
 
+def outcome_counts(outcomes: list[str]) -> str:
+    """``sticking 4, bouncing 1``: the outcome classes of the finished runs, commonest first."""
+    return ", ".join(f"{name} {n}" for name, n in Counter(outcomes).most_common()) or "-"
+
+
+def outcome_changes(pairs: list[tuple[str, str]]) -> str:
+    """How many seeds a choice moved to another outcome class: ``2 of 3: sticking -> bouncing 2``.
+
+    A collision amplifies rounding, so one changed seed says little; what repeats across seeds does."""
+    moved = Counter((a, b) for a, b in pairs if a != b)
+    if not moved:
+        return f"none of {len(pairs)}" if pairs else "-"
+    return f"{sum(moved.values())} of {len(pairs)}: " + ", ".join(f"{a} -> {b} {n}" for (a, b), n in moved.most_common())
+
+
 def sensitivity_table(entries: list[Entry]) -> str:
     """The sensitivity table (Markdown) of the ``sensitivity*`` campaigns among ``entries``."""
     unique: dict[str, Entry] = {}
@@ -117,6 +133,7 @@ def sensitivity_table(entries: list[Entry]) -> str:
         groups[(e.facts["beta"], e.facts["velocity"], e.facts["xi_c"], e.seed)].append(e)
     # (case, choice) -> list of (default summary, point summary) per seed; and the default's runs
     deltas: dict[tuple, list[tuple[dict, dict]]] = defaultdict(list)
+    moves: dict[tuple, list[tuple[str, str]]] = defaultdict(list)  # (default's outcome, point's) per seed
     seeds: dict[tuple, list[Entry]] = defaultdict(list)
     defaults: dict[tuple, list[Entry]] = defaultdict(list)
     for (beta, velocity, xi_c, _), group in groups.items():
@@ -130,6 +147,7 @@ def sensitivity_table(entries: list[Entry]) -> str:
             seeds[key].append(e)
             if e.done and base.done:
                 deltas[key].append((_channels(base.summary), _channels(e.summary)))
+                moves[key].append((base.summary.get("outcome", "?"), e.summary.get("outcome", "?")))
     names = ["sticking_efficiency"] + [ch for ch, _ in ENERGY_CHANNELS]
     rows = []
     for case in sorted(defaults, key=lambda c: tuple(x or 0.0 for x in c)):
@@ -137,13 +155,15 @@ def sensitivity_table(entries: list[Entry]) -> str:
         label = f"beta {beta:g}, {velocity:g} m/s" + ("" if xi_c is None else f", xi_c {xi_c * 1e10:g} A")
         runs = [e for e in defaults[case] if e.done]
         absolute = [Spread.of(_channels(e.summary)[n] for e in runs) for n in names]
-        rows.append([label, "default (absolute values)", runs_done(defaults[case])]
+        rows.append([label, "default (absolute values)", runs_done(defaults[case]),
+                     outcome_counts([e.summary.get("outcome", "?") for e in runs])]
                     + [spread_text(s) for s in absolute])
         for key in sorted(k for k in seeds if k[0] == case):
             pairs = deltas[key]
             changes = [Spread.of(None if b[n] is None or a[n] is None else b[n] - a[n] for a, b in pairs)
                        for n in names]
-            rows.append([label, key[1], f"{len(pairs)} of {len(seeds[key])} seeds"]
+            rows.append([label, key[1], f"{len(pairs)} of {len(seeds[key])} seeds", outcome_changes(moves[key])]
                         + [spread_text(s, signed=True) for s in changes])
-    headers = ["case", "choice (default -> changed)", "runs", "SE"] + [SHORT[ch] for ch, _ in ENERGY_CHANNELS]
-    return table(headers, rows, "lll" + "r" * len(names))
+    headers = ["case", "choice (default -> changed)", "runs", "outcomes (changed: seeds moved to another class)",
+               "SE"] + [SHORT[ch] for ch, _ in ENERGY_CHANNELS]
+    return table(headers, rows, "llll" + "r" * len(names))

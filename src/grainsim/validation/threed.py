@@ -14,6 +14,7 @@ from grainsim.sweeps.figures import necks_per_initial_neck
 from grainsim.validation.campaigns import Entry, runs_done, select
 from grainsim.validation.figureset import BETA0, XI2
 from grainsim.validation.markdown import table
+from grainsim.validation.sensitivity import outcome_counts
 from grainsim.validation.spread import Spread, spread_text
 
 CASES = ((BETA0, 10.0), (BETA0, 30.0), (BETA0, 3.2), (0.7, 3.2), (0.7, 10.0), (0.7, 30.0))
@@ -28,11 +29,7 @@ def _case(entries: list[Entry], beta: float, velocity: float, dimensions: int) -
 
 
 def _outcomes(sel: list[Entry]) -> str:
-    counts: dict[str, int] = {}
-    for e in sel:
-        if e.done:
-            counts[e.summary.get("outcome", "?")] = counts.get(e.summary.get("outcome", "?"), 0) + 1
-    return ", ".join(f"{name} {n}" for name, n in sorted(counts.items(), key=lambda kv: -kv[1])) or "-"
+    return outcome_counts([e.summary.get("outcome", "?") for e in sel if e.done])
 
 
 def _necks(sel: list[Entry], modes: tuple[str, ...]) -> str:
