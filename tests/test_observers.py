@@ -39,7 +39,7 @@ def test_summary_has_the_documented_keys(tmp_path):
     config = grainsim.load_config({**BASE, "observers": ["energy", "fragments", "outcome", "necks", "contacts"]})
     grainsim.run(config, out=tmp_path)
     s = json.loads((tmp_path / "summary.json").read_text())
-    for key in ("outcome", "sticking_efficiency", "gyration_radius_R", "fragment_mass_fraction", "energy_fractions",
+    for key in ("outcome", "collided", "sticking_efficiency", "gyration_radius_R", "fragment_mass_fraction", "energy_fractions",
                 "energy_balance_error", "broken_necks", "mean_contacts_per_grain", "steps", "dt_s", "time_unit_s",
                 "simulated_time_s", "wall_seconds"):
         assert key in s, key
@@ -50,6 +50,20 @@ def test_summary_has_the_documented_keys(tmp_path):
     assert sum(s["broken_necks"].values()) > 0, "at 40 m/s beta = 0.5 necks break"
     total = sum(v for k, v in s["energy_fractions"].items() if k != "kinetic_rotational")
     assert abs(total - 1) <= s["energy_balance_error"] + 1e-9
+
+
+def test_a_miss_is_told_from_a_collision():
+    """Aggregates offset past each other form no contact: ``collided`` is false, though the
+    outcome rule (SPEC section 6) reads two receding pieces as a bounce; head-on they touch."""
+    def summary(offset):
+        config = grainsim.load_config({**BASE, "sinter": None, "contacts": {},
+                                       "collision": {**BASE["collision"], "impact_parameter": offset},
+                                       "observers": {"outcome": {"interval": 5}}})
+        return grainsim.run(config).summary
+
+    missed, head_on = summary(200.0), summary(0.0)
+    assert missed["collided"] is False and missed["outcome"] == "bouncing"
+    assert head_on["collided"] is True
 
 
 def test_what_is_not_named_is_not_compiled():

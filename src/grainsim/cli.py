@@ -61,6 +61,8 @@ def _cmd_run(args) -> int:
             f" [yellow](not final: the run ended at {s['simulated_time_tn']:.0f} of {result.config.run.max_time:g} T_n, "
             f"stopped by {s['stopped_by']})[/]")
         console.print(f"outcome: [bold]{s['outcome']}[/]{sticking}{provisional}")
+        if s.get("collided") is False:
+            console.print("[yellow]the aggregates never touched (no contact formed in the run): a miss, not a collision[/]")
     console.print(f"results in {out}/ (summary.json, config.resolved.yaml)")
     return 0
 

@@ -224,6 +224,7 @@ class OutcomeObserver(Observer):
         out = {
             "outcome": classify_outcome(labels, s.pos, s.vel, s.mass),
             "outcome_final": bool(not stopped_early or self.proof is not None),
+            "collided": self._collided(sim, labels),
             "stop_rule": self.params.stop,
         }
         for rule, verdict in (("proof", self.proof), ("heuristic", self.heuristic)):
@@ -233,6 +234,16 @@ class OutcomeObserver(Observer):
             out[f"{rule}_sticking_efficiency"] = verdict["sticking_efficiency"]
         out.update(last_quarter(self.times, self.joined, self.distances, t_end, context.time_unit))
         return out
+
+
+    def _collided(self, sim, labels) -> bool | None:
+        """Whether the input aggregates touched: True once a check found them joined; False when
+        the run formed no contact at all (so none between them: a miss, which the outcome rule
+        of SPEC section 6 would call a bounce); None when contacts formed but no check saw them
+        joined (a touch shorter than ``interval``, or contacts inside one aggregate)."""
+        if any(self.joined) or connected(sim, labels):
+            return True
+        return False if sim.ledger.counts().get("contacts_formed", 0) == 0 else None
 
 
 def verdict_now(t: float, labels, state) -> dict:
