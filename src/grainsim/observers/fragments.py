@@ -235,7 +235,6 @@ class OutcomeObserver(Observer):
         out.update(last_quarter(self.times, self.joined, self.distances, t_end, context.time_unit))
         return out
 
-
     def _collided(self, sim, labels) -> bool | None:
         """Whether the input aggregates touched: True once a check found them joined; False when
         the run formed no contact at all (so none between them: a miss, which the outcome rule

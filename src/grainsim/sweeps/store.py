@@ -404,9 +404,10 @@ class Store:
 
 
 def open_store(directory: str | Path, must_exist: bool = False, read_only: bool = False) -> Store:
-    if Path(directory).is_file():
+    given = Path(directory)
+    if given.is_file():
         # A user who sees results.sqlite passes it: name the folder the commands take.
-        hint = f"pass its folder, {Path(directory).parent}" if Path(directory).name == "results.sqlite" else "expected a sweep's folder"
+        hint = f"pass its folder, {given.parent}" if given.name == "results.sqlite" else "expected a sweep's folder"
         raise InputError(f"{directory} is a file: {hint}")
     path = Path(directory) / "results.sqlite"
     if (must_exist or read_only) and not path.is_file():
