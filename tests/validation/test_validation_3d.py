@@ -11,17 +11,20 @@ PROSE = "# 3D\n\nHand-written text that must survive.\n\n"
 
 def summary_3d(config) -> dict:
     """bcca_summary's numbers, except: sticking efficiency 0.6 + 0.1 x seed at beta 0.7, 10 m/s,
-    and twisting necks broken: 0.002 x seed per initial neck there (2048 initial necks)."""
+    twisting necks broken: 0.002 x seed per initial neck there (2048 initial necks), and twisting
+    friction 0.05 x seed of the initial kinetic energy."""
     summary = bcca_summary(config)
     beta, v, seed = key_of(config)
     if (beta, v) == (0.7, 10.0):
         summary["sticking_efficiency"] = 0.6 + 0.1 * seed
         summary["broken_necks"] = {**summary["broken_necks"], "twisting": 0.002 * seed * 2048}
+        summary["energy_fractions"] = {**summary["energy_fractions"], "twisting_friction": 0.05 * seed}
     return summary
 
 
-def rows(text: str) -> dict[tuple[str, str, str], list[str]]:
-    body = text[text.index(markdown.start_marker("dimensions")):text.index(markdown.END)]
+def rows(text: str, section: str = "dimensions") -> dict[tuple[str, str, str], list[str]]:
+    start = text.index(markdown.start_marker(section))
+    body = text[start:text.index(markdown.END, start)]
     out = {}
     for line in body.splitlines():
         if line.startswith("| ") and not line.startswith("| ---") and not line.startswith("| case"):
@@ -37,7 +40,8 @@ def test_3d_beside_2d(tmp_path, capsys):
                   pending=lambda c: key_of(c) == (0.123, 10.0, 2))
     docs = tmp_path / "docs"
     docs.mkdir()
-    (docs / "3d.md").write_text(PROSE + f"{markdown.start_marker('dimensions')}\nold\n{markdown.END}\n")
+    (docs / "3d.md").write_text(PROSE + "".join(f"{markdown.start_marker(name)}\nold\n{markdown.END}\n\n"
+                                                for name in ("dimensions", "dimensions_energy")))
     argv = ["validation", "report", "--results", str(tmp_path / "validation"), "--doc", str(docs / "validation.md"),
             "--figures", str(tmp_path / "figures"), "--aggregates", str(tmp_path / "none")]
     assert cli.main(argv) == 0
@@ -55,6 +59,13 @@ def test_3d_beside_2d(tmp_path, capsys):
     assert table[("non-sintered", "10", "3D")][:3] == ["1 of 2 runs done", "1.000", "sticking 1"]
     assert table[("non-sintered", "10", "3D")][4] == "(no necks)"
     assert table[("beta 0.7", "30", "3D")][:2] == ["0 of 0 runs done", "-"]
+    # energy: rolling, sliding, twisting, JKR breaks, neck breaks (all modes), formation, elastic, kinetic
+    energy = rows(text, "dimensions_energy")
+    assert energy[("beta 0.7", "10", "2D")] == ["3 of 3 runs done", "0.100 +- 0.000", "0.050 +- 0.000", "-",
+                                                "0.000 +- 0.000", "0.020 +- 0.000", "-0.020 +- 0.000",
+                                                "0.030 +- 0.000", "0.500 +- 0.000"]
+    assert energy[("beta 0.7", "10", "3D")][3] == "0.075 +- 0.035"
+    assert energy[("non-sintered", "10", "3D")][:3] == ["1 of 2 runs done", "0.800", "0.050"]
 
 
 def test_without_the_3d_document_nothing_else_is_written(tmp_path, capsys):

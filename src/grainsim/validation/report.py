@@ -24,7 +24,7 @@ from grainsim.validation.progress import campaign_line, progress_markdown
 from grainsim.validation.sensitivity import sensitivity_table
 from grainsim.validation.statements import comparison, criteria_markdown
 from grainsim.validation.stoptable import stop_rule_table
-from grainsim.validation.threed import dimensions_table
+from grainsim.validation.threed import dimensions_table, energy_table
 
 SECTIONS = {
     "Progress": "progress",
@@ -116,7 +116,9 @@ def report(results: str | Path = "validation", doc: str | Path = "docs/validatio
     if doc_3d is not None:
         campaigns_3d, problems_3d = find_campaigns(results_3d)
         problems += [f"{results_3d}: {p}" for p in problems_3d]
-        body = dimensions_table(entries, [e for c in campaigns_3d for e in c.entries])
-        atomic_write_text(doc_3d, replace_sections(doc_3d.read_text(), {"dimensions": body}, doc_3d))
+        entries_3d = [e for c in campaigns_3d for e in c.entries]
+        bodies = {"dimensions": dimensions_table(entries, entries_3d),
+                  "dimensions_energy": energy_table(entries, entries_3d)}
+        atomic_write_text(doc_3d, replace_sections(doc_3d.read_text(), bodies, doc_3d))
     return Report(doc, campaigns, problems, drawn, tally, stop_summary, doc_3d, tuple(campaigns_3d))
 

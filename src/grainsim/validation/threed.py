@@ -1,4 +1,5 @@
-"""The table of docs/3d.md: the source's main cases in 3D beside 2D (issue 15, item 7).
+"""The tables of docs/3d.md: the source's main cases in 3D beside 2D (issue 15, item 7), their
+outcomes and their energy partition.
 
 Read from two sets of campaign stores: the 2D BCCA campaign (``validation/bcca``) and the 3D
 one (``validation3d/bcca3d``), which live apart so that no 2D figure pools a 3D run. Each
@@ -50,6 +51,38 @@ def _row(sel: list[Entry], beta: float, velocity: float, dimensions: int) -> lis
             spread_text(Spread.of(s.get("sticking_efficiency") for s in done)), _outcomes(sel),
             spread_text(Spread.of(s.get("fragment_mass_fraction") for s in done)),
             _necks(sel, modes) if beta != BETA0 else "(no necks)"]
+
+
+ENERGY_COLUMNS = (
+    ("rolling", ("rolling_friction",)), ("sliding", ("sliding_friction",)), ("twisting", ("twisting_friction",)),
+    ("JKR breaks", ("break_nonsintered",)),
+    ("neck breaks", ("break_sintered_rolling", "break_sintered_sliding", "break_sintered_stretching",
+                     "break_sintered_twisting")),
+    ("contact formation", ("contact_formation",)), ("elastic left", ("elastic",)), ("kinetic left", ("kinetic",)),
+)
+"""(column, the summary's ``energy_fractions`` summed into it): the channels that carry the energy in
+these cases; a column none of whose channels a run has (twisting in 2D) reads -."""
+
+
+def _energy(summary: dict, channels: tuple[str, ...]) -> float | None:
+    fractions = summary.get("energy_fractions") or {}
+    present = [fractions[c] for c in channels if fractions.get(c) is not None]
+    return sum(present) if present else None
+
+
+def energy_table(entries_2d: list[Entry], entries_3d: list[Entry]) -> str:
+    """Markdown: per case of :data:`CASES` and dimension, the mean +- standard deviation over the
+    finished seeds of the energy channels (fractions of the initial kinetic energy)."""
+    rows = []
+    for beta, velocity in CASES:
+        for dimensions, entries in ((2, entries_2d), (3, entries_3d)):
+            sel = _case(entries, beta, velocity, dimensions)
+            done = [e.summary for e in sel if e.done]
+            label = "non-sintered" if beta == BETA0 else f"beta {beta:g}"
+            rows.append([label, f"{velocity:g}", f"{dimensions}D", runs_done(sel)]
+                        + [spread_text(Spread.of(_energy(s, channels) for s in done)) for _, channels in ENERGY_COLUMNS])
+    return table(["case", "Vc (m/s)", "dimensions", "runs"] + [name for name, _ in ENERGY_COLUMNS], rows,
+                 "lrlr" + "r" * len(ENERGY_COLUMNS))
 
 
 def dimensions_table(entries_2d: list[Entry], entries_3d: list[Entry]) -> str:
