@@ -16,6 +16,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import choices  # noqa: E402
+import grouped_order  # noqa: E402
 import kernel_asm  # noqa: E402
 import numpy as np  # noqa: E402
 import phases  # noqa: E402
@@ -72,3 +73,34 @@ def test_run_phases_profiles_a_checkpointed_run(tmp_path):
 def test_block_mix_counts_blocks_where_two_models_hold_a_quarter():
     models = np.array([0] * 8 + [0, 1] * 4 + [0] * 7 + [1])   # blocks of 8: pure, half and half, 1 of 8
     assert run_phases.block_mix(models, 8) == {"contacts_by_model": {"0": 19, "1": 5}, "blocks": 3, "mixed_blocks": 1}
+
+
+def test_grouped_order_permutes_the_contacts_and_keeps_their_forces(tmp_path):
+    """A sintered collision whose broken necks became JKR contacts: the grouped state holds the
+    same contacts (pairs, models, slots) sorted by model, every grain's list names its own
+    contacts, and one contact pass gives the same forces to rounding (the sums' order changed)."""
+    import grainsim
+    from common import contact_pass_args, from_checkpoint
+
+    config = {"seed": 2, "scene": "collision", "sinter": {"beta": 0.5}, "run": {"max_time": 40.0},
+              "collision": {"velocity": 40.0, "gap": 0.5, "aggregates": [{"generator": "bcca", "grains": 32}]}}
+    grainsim.run(config, tmp_path / "run", checkpoint_every=30.0)
+    _, sim, today = from_checkpoint(tmp_path / "run")
+    state, ledger, extras = grouped_order.grouped(today)
+    n, s0 = state.n_contacts, today[0]
+    assert len(set(s0.cmodel[:n].tolist())) == 2, "the scene should mix necks and JKR contacts"
+    assert np.all(np.diff(state.cmodel[:n]) >= 0)
+    key = lambda s: sorted(zip(s.ci[:n], s.cj[:n], s.cmodel[:n], map(tuple, s.cstate[:, :n].T)))  # noqa: E731
+    assert key(state) == key(s0)
+    for g in range(state.gcont.shape[0]):
+        for k in state.gcont[g, :state.gn[g]]:
+            assert g in (state.ci[k], state.cj[k])
+    forces = []
+    for snapshot in (today, (state, ledger, extras)):
+        sim.restore_snapshot(snapshot)
+        sim.kernel.contact_forces(*contact_pass_args(sim.state, sim.mdata))
+        forces.append((sim.state.frc.copy(), sim.state.trq.copy()))
+    scale = np.abs(forces[0][0]).max()
+    assert np.allclose(forces[0][0], forces[1][0], rtol=0, atol=1e-12 * scale)
+    assert np.allclose(forces[0][1], forces[1][1], rtol=0, atol=1e-12 * np.abs(forces[0][1]).max())
+
