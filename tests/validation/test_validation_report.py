@@ -124,6 +124,17 @@ def test_sensitivity_table(done):
     assert geometric[1:5] == ["2 of 2 seeds", "1 of 2: bouncing -> sticking 1", "+0.150 +- 0.071", "+0.020 +- 0.000"]
     assert by_choice["run.dt_factor: 0.02 -> 0.01"][2:4] == ["none of 2", "-0.050 +- 0.000"]
     assert len(rows) == 3
+    # pooled: both defaults, 'geometric' (SE 0.7 bounces, 0.8 sticks) and dt 0.01 at both seeds
+    assert ("* beta 0.7, 10 m/s, xi_c 2 A: 6 runs: bouncing 5 (0.83, 95 % 0.44-0.97), sticking 1 (0.17, 95 % 0.03-0.56)"
+            in section(done["text"], "sensitivity"))
+
+
+def test_wilson_interval():
+    from grainsim.validation.sensitivity import wilson
+
+    lo, hi = wilson(0, 10)
+    assert lo == 0.0 and hi == pytest.approx(0.2775, abs=1e-4)   # the textbook 0 of 10
+    assert wilson(5, 10) == pytest.approx((0.2366, 0.7634), abs=1e-4)
 
 
 def test_compute_table(done):

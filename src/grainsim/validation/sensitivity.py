@@ -16,6 +16,7 @@ efficiency and of each energy channel, with its standard deviation.
 from __future__ import annotations
 
 import json
+import math
 from collections import Counter, defaultdict
 from functools import lru_cache
 from typing import Any
@@ -120,6 +121,23 @@ def outcome_changes(pairs: list[tuple[str, str]]) -> str:
     return f"{sum(moved.values())} of {len(pairs)}: " + ", ".join(f"{a} -> {b} {n}" for (a, b), n in moved.most_common())
 
 
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The Wilson score interval (95 % by default) of a proportion k / n: sound at k = 0 or n."""
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def pooled_outcomes(label: str, runs: list[Entry]) -> str:
+    """One line: the outcome classes of ``runs`` pooled, each with its share and Wilson interval."""
+    counts = Counter(e.summary.get("outcome", "?") for e in runs)
+    n = sum(counts.values())
+    shares = ", ".join(f"{name} {k} ({k / n:.2f}, 95 % {lo:.2f}-{hi:.2f})"
+                       for name, k in counts.most_common() for lo, hi in [wilson(k, n)])
+    return f"* {label}: {n} runs: {shares}"
+
+
 def sensitivity_table(entries: list[Entry]) -> str:
     """The sensitivity table (Markdown) of the ``sensitivity*`` campaigns among ``entries``."""
     unique: dict[str, Entry] = {}
@@ -136,10 +154,13 @@ def sensitivity_table(entries: list[Entry]) -> str:
     moves: dict[tuple, list[tuple[str, str]]] = defaultdict(list)  # (default's outcome, point's) per seed
     seeds: dict[tuple, list[Entry]] = defaultdict(list)
     defaults: dict[tuple, list[Entry]] = defaultdict(list)
+    full_length: dict[tuple, list[Entry]] = defaultdict(list)  # the finished runs as long as their default
     for (beta, velocity, xi_c, _), group in groups.items():
         case = (beta, velocity, xi_c)
         base = default_point(group)
         defaults[case].append(base)
+        full_length[case] += [e for e in group
+                              if e.done and e.config["run"]["max_time"] == base.config["run"]["max_time"]]
         for e in group:
             if e is base:
                 continue
@@ -149,10 +170,12 @@ def sensitivity_table(entries: list[Entry]) -> str:
                 deltas[key].append((_channels(base.summary), _channels(e.summary)))
                 moves[key].append((base.summary.get("outcome", "?"), e.summary.get("outcome", "?")))
     names = ["sticking_efficiency"] + [ch for ch, _ in ENERGY_CHANNELS]
-    rows = []
+    rows, pooled = [], []
     for case in sorted(defaults, key=lambda c: tuple(x or 0.0 for x in c)):
         beta, velocity, xi_c = case
         label = f"beta {beta:g}, {velocity:g} m/s" + ("" if xi_c is None else f", xi_c {xi_c * 1e10:g} A")
+        if full_length[case]:
+            pooled.append(pooled_outcomes(label, full_length[case]))
         runs = [e for e in defaults[case] if e.done]
         absolute = [Spread.of(_channels(e.summary)[n] for e in runs) for n in names]
         rows.append([label, "default (absolute values)", runs_done(defaults[case]),
@@ -166,4 +189,10 @@ def sensitivity_table(entries: list[Entry]) -> str:
                         + [spread_text(s, signed=True) for s in changes])
     headers = ["case", "choice (default -> changed)", "runs", "outcomes (changed: seeds moved to another class)",
                "SE"] + [SHORT[ch] for ch, _ in ENERGY_CHANNELS]
-    return table(headers, rows, "llll" + "r" * len(names))
+    if not pooled:
+        return table(headers, rows, "llll" + "r" * len(names))
+    return (table(headers, rows, "llll" + "r" * len(names))
+            + "\n\nThe outcome classes pooled over the default and every changed run of full length of each"
+            " case (a one-choice change perturbs a trajectory as a new seed would, so where no choice"
+            " matters these are samples of one distribution; a choice that matters shows in its row):\n\n"
+            + "\n".join(pooled))
