@@ -149,9 +149,8 @@ def sensitivity_table(entries: list[Entry]) -> str:
     groups: dict[tuple, list[Entry]] = defaultdict(list)
     for e in unique.values():
         groups[(e.facts["beta"], e.facts["velocity"], e.facts["xi_c"], e.seed)].append(e)
-    # (case, choice) -> list of (default summary, point summary) per seed; and the default's runs
-    deltas: dict[tuple, list[tuple[dict, dict]]] = defaultdict(list)
-    moves: dict[tuple, list[tuple[str, str]]] = defaultdict(list)  # (default's outcome, point's) per seed
+    # (case, choice) -> (default, point) per seed where both are done; and the default's runs
+    done_pairs: dict[tuple, list[tuple[Entry, Entry]]] = defaultdict(list)
     seeds: dict[tuple, list[Entry]] = defaultdict(list)
     defaults: dict[tuple, list[Entry]] = defaultdict(list)
     full_length: dict[tuple, list[Entry]] = defaultdict(list)  # the finished runs as long as their default
@@ -167,8 +166,7 @@ def sensitivity_table(entries: list[Entry]) -> str:
             key = (case, choice_label(differences(base.config, e.config)))
             seeds[key].append(e)
             if e.done and base.done:
-                deltas[key].append((_channels(base.summary), _channels(e.summary)))
-                moves[key].append((base.summary.get("outcome", "?"), e.summary.get("outcome", "?")))
+                done_pairs[key].append((base, e))
     names = ["sticking_efficiency"] + [ch for ch, _ in ENERGY_CHANNELS]
     rows, pooled = [], []
     for case in sorted(defaults, key=lambda c: tuple(x or 0.0 for x in c)):
@@ -182,17 +180,18 @@ def sensitivity_table(entries: list[Entry]) -> str:
                      outcome_counts([e.summary.get("outcome", "?") for e in runs])]
                     + [spread_text(s) for s in absolute])
         for key in sorted(k for k in seeds if k[0] == case):
-            pairs = deltas[key]
+            pairs = [(_channels(a.summary), _channels(b.summary)) for a, b in done_pairs[key]]
             changes = [Spread.of(None if b[n] is None or a[n] is None else b[n] - a[n] for a, b in pairs)
                        for n in names]
-            rows.append([label, key[1], f"{len(pairs)} of {len(seeds[key])} seeds", outcome_changes(moves[key])]
+            moves = [(a.summary.get("outcome", "?"), b.summary.get("outcome", "?")) for a, b in done_pairs[key]]
+            rows.append([label, key[1], f"{len(pairs)} of {len(seeds[key])} seeds", outcome_changes(moves)]
                         + [spread_text(s, signed=True) for s in changes])
     headers = ["case", "choice (default -> changed)", "runs", "outcomes (changed: seeds moved to another class)",
                "SE"] + [SHORT[ch] for ch, _ in ENERGY_CHANNELS]
+    body = table(headers, rows, "llll" + "r" * len(names))
     if not pooled:
-        return table(headers, rows, "llll" + "r" * len(names))
-    return (table(headers, rows, "llll" + "r" * len(names))
-            + "\n\nThe outcome classes pooled over the default and every changed run of full length of each"
+        return body
+    return (body + "\n\nThe outcome classes pooled over the default and every changed run of full length of each"
             " case (a one-choice change perturbs a trajectory as a new seed would, so where no choice"
             " matters these are samples of one distribution; a choice that matters shows in its row):\n\n"
             + "\n".join(pooled))

@@ -29,6 +29,10 @@ def _case(entries: list[Entry], beta: float, velocity: float, dimensions: int) -
                   velocity=velocity, dimensions=dimensions, generator="bcca")
 
 
+def _case_label(beta: float) -> str:
+    return "non-sintered" if beta == BETA0 else f"beta {beta:g}"
+
+
 def _outcomes(sel: list[Entry]) -> str:
     return outcome_counts([e.summary.get("outcome", "?") for e in sel if e.done])
 
@@ -45,7 +49,7 @@ def _necks(sel: list[Entry], modes: tuple[str, ...]) -> str:
 
 def _row(sel: list[Entry], beta: float, velocity: float, dimensions: int) -> list:
     done = [e.summary for e in sel if e.done]
-    label = "non-sintered" if beta == BETA0 else f"beta {beta:g}"
+    label = _case_label(beta)
     modes = MODES_3D if dimensions == 3 else MODES
     return [label, f"{velocity:g}", f"{dimensions}D", runs_done(sel),
             spread_text(Spread.of(s.get("sticking_efficiency") for s in done)), _outcomes(sel),
@@ -78,7 +82,7 @@ def energy_table(entries_2d: list[Entry], entries_3d: list[Entry]) -> str:
         for dimensions, entries in ((2, entries_2d), (3, entries_3d)):
             sel = _case(entries, beta, velocity, dimensions)
             done = [e.summary for e in sel if e.done]
-            label = "non-sintered" if beta == BETA0 else f"beta {beta:g}"
+            label = _case_label(beta)
             rows.append([label, f"{velocity:g}", f"{dimensions}D", runs_done(sel)]
                         + [spread_text(Spread.of(_energy(s, channels) for s in done)) for _, channels in ENERGY_COLUMNS])
     return table(["case", "Vc (m/s)", "dimensions", "runs"] + [name for name, _ in ENERGY_COLUMNS], rows,
