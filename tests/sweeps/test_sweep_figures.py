@@ -80,11 +80,52 @@ def test_modelling_choices_are_facts(tmp_path):
     assert (old["snap_in"], old["inertia"], old["shear_lever"], old["max_time"]) == ("motion", "sphere", "mid_plane", 20000.0)
 
 
-def test_a_3d_run_is_never_pooled_with_a_2d_one():
+def test_a_3d_run_is_never_pooled_with_a_2d_one(tmp_path):
     flat = figures.run_facts({"collision": {"velocity": 10.0}})
     deep = figures.run_facts({"collision": {"velocity": 10.0, "dimensions": 3}})
     assert (flat["dimensions"], deep["dimensions"]) == (2, 3)
     assert {k for k in flat if flat[k] != deep[k]} == {"dimensions"}
+    # one store of both: a series per dimension, each point the two seeds of one dimension and Vc
+    store = make_store(tmp_path, "dims", axes={"collision.dimensions": [2, 3], "collision.velocity": [1.0, 10.0],
+                                               "seed": [1, 2]})
+    runs = figures.load_runs(store)
+    assert figures.varying(runs) == ["velocity", "dimensions"]
+    stats = figures.group_stats(runs, lambda r: r.facts["velocity"], lambda r: 1.0, ["dimensions"], ["velocity", "dimensions"])
+    assert sorted(stats) == [(2,), (3,)] and all(p.n == 2 for ps in stats.values() for p in ps)
+    assert figures._series_label(["dimensions"], (3,)) == "3D"
+    assert figures.draw(runs, "fragments_vs_vc", tmp_path / "f.png") == "8 runs, 4 points"
+
+
+def _with_twisting(run):
+    """A 3D run's summary: necks also break by twisting, and twisting friction takes energy."""
+    summary = {**run.summary,
+               "broken_necks": {**run.summary["broken_necks"], "twisting": 1.0},
+               "broken_necks_per_grain": {**run.summary["broken_necks_per_grain"], "twisting": 1.0 / 32},
+               "energy_fractions": {**run.summary["energy_fractions"], "twisting_friction": 0.2,
+                                    "break_sintered_twisting": 0.01}}
+    return attrs.evolve(run, summary=summary)
+
+
+def test_3d_figures_show_the_twisting_mode_and_channel(bcca):
+    """The twisting neck mode gets its panel and fit, twisting friction its bar; a 2D figure has neither,
+    and no legend entry for a channel no run books (here snap-in, damping, hysteresis)."""
+    flat = figures.load_runs(bcca)
+    deep = [_with_twisting(r) for r in flat]
+    assert figures.neck_modes(flat) == ("rolling", "sliding", "stretching")
+    assert figures.neck_modes(deep) == ("rolling", "sliding", "stretching", "twisting")
+    assert "twisting" in figures.neck_fits(deep) and "twisting" not in figures.neck_fits(flat)
+
+    def legend(runs):
+        fig, _ = figures.FIGURES["energy_vs_beta"].draw(runs, figures._Args())
+        return [t.get_text() for t in fig.legends[0].get_texts()]
+
+    assert "twisting friction (3D)" in legend(deep) and "breaking necks: twisting (3D)" in legend(deep)
+    assert not {"twisting friction (3D)", "snap-in (dissipated)", "normal damping"} & set(legend(flat))
+    fig, _ = figures.FIGURES["ek_sint"].draw(deep, figures._Args())
+    labels = [ax.get_ylabel() for ax in fig.axes if ax.get_visible()]
+    assert "necks broken by twisting per grain" in labels and len(labels) == 7
+    fig, _ = figures.FIGURES["ek_sint"].draw(flat, figures._Args())
+    assert len([ax for ax in fig.axes if ax.get_visible()]) == 6
 
 
 def test_means_and_standard_deviations(bcca):
@@ -106,7 +147,7 @@ def test_means_and_standard_deviations(bcca):
     assert len(figures.load_runs(bcca, ["collision.velocity=50"])) == 6
 
 
-@pytest.mark.parametrize("name", ["sticking_vs_vc", "sticking_vs_beta", "energy_vs_beta", "ek_sint", "criterion",
+@pytest.mark.parametrize("name", ["sticking_vs_vc", "fragments_vs_vc", "sticking_vs_beta", "energy_vs_beta", "ek_sint", "criterion",
                                   "criterion_vs_beta", "connected_vs_vc", "connected_vs_beta", "necks_vs_ek_sint"])
 def test_collision_figures(bcca, tmp_path, name, capsys):
     out = tmp_path / f"{name}.png"

@@ -41,7 +41,7 @@ def test_3d_beside_2d(tmp_path, capsys):
     docs = tmp_path / "docs"
     docs.mkdir()
     (docs / "3d.md").write_text(PROSE + "".join(f"{markdown.start_marker(name)}\nold\n{markdown.END}\n\n"
-                                                for name in ("dimensions", "dimensions_energy")))
+                                                for name in ("dimensions", "dimensions_energy", "dimensions_figures")))
     argv = ["validation", "report", "--results", str(tmp_path / "validation"), "--doc", str(docs / "validation.md"),
             "--figures", str(tmp_path / "figures"), "--aggregates", str(tmp_path / "none")]
     assert cli.main(argv) == 0
@@ -66,6 +66,13 @@ def test_3d_beside_2d(tmp_path, capsys):
                                                 "0.030 +- 0.000", "0.500 +- 0.000"]
     assert energy[("beta 0.7", "10", "3D")][3] == "0.075 +- 0.035"
     assert energy[("non-sintered", "10", "3D")][:3] == ["1 of 2 runs done", "0.800", "0.050"]
+    # the figures: 2D and 3D runs together, a series each
+    start = text.index(markdown.start_marker("dimensions_figures"))
+    figures = text[start:text.index(markdown.END, start)]
+    assert "(21 runs, 8 points)" in figures   # 2D: 6 (beta, Vc) of 3 seeds; 3D: 3 runs at 2; never pooled
+    assert "![3D beside 2D: fragments_vs_vc](../3d/fragments_2d_3d.png)" in figures
+    assert "(9 runs, 2 panels)" in figures and "(6 runs, 1 panel)" in figures   # 30 m/s: no 3D run
+    assert (tmp_path / "3d" / "energy_2d_3d_10ms.png").read_bytes().startswith(b"\x89PNG")
 
 
 def test_without_the_3d_document_nothing_else_is_written(tmp_path, capsys):
@@ -75,7 +82,7 @@ def test_without_the_3d_document_nothing_else_is_written(tmp_path, capsys):
     argv = ["validation", "report", "--results", str(tmp_path / "validation"),
             "--doc", str(tmp_path / "docs" / "validation.md"), "--figures", str(tmp_path / "figures")]
     assert cli.main(argv) == 0
-    assert not (tmp_path / "docs" / "3d.md").exists()
+    assert not (tmp_path / "docs" / "3d.md").exists() and not (tmp_path / "3d").exists()
     capsys.readouterr()
     assert cli.main(argv + ["--doc3d", str(tmp_path / "docs" / "missing.md")]) == 2
     err = capsys.readouterr().err

@@ -47,10 +47,10 @@ CHOICES = {
 }
 """Facts of the modelling choices (docs/physics.md, last section) -> their config keys."""
 
-FACTS = ("beta", "velocity", "xi_c", "generator", "grains", "vg", "growth_xi_c", *CHOICES)
+FACTS = ("beta", "velocity", "xi_c", "generator", "grains", "vg", "growth_xi_c", "dimensions", *CHOICES)
 FACT_LABELS = {
     "beta": "beta", "velocity": "Vc (m/s)", "xi_c": "xi_c", "generator": "aggregate", "grains": "grains",
-    "vg": "Vg (m/s)", "growth_xi_c": "xi_c (growth)", "max_time": "run length (T_n)", "dt_factor": "dt factor",
+    "vg": "Vg (m/s)", "growth_xi_c": "xi_c (growth)", "dimensions": "dimensions", "max_time": "run length (T_n)", "dt_factor": "dt factor",
     "snap_in": "snap-in", "sliding_stiffness": "sliding stiffness", "inertia": "inertia",
     "shrinkage_law": "shrinkage", "shear_lever": "shear lever", "recontact": "re-contact",
     "damping_time": "damping time (s)",
@@ -59,10 +59,12 @@ FACT_LABELS = {
 ENERGY_CHANNELS = (
     ("rolling_friction", "rolling friction"),
     ("sliding_friction", "sliding friction"),
+    ("twisting_friction", "twisting friction (3D)"),
     ("break_nonsintered", "breaking non-sintered contacts"),
     ("break_sintered_rolling", "breaking necks: rolling"),
     ("break_sintered_sliding", "breaking necks: sliding"),
     ("break_sintered_stretching", "breaking necks: stretching"),
+    ("break_sintered_twisting", "breaking necks: twisting (3D)"),
     ("elastic", "elastic (stored)"),
     ("kinetic", "kinetic (translational + rotational)"),
     ("contact_formation", "contact formation (negative)"),
@@ -70,7 +72,6 @@ ENERGY_CHANNELS = (
     ("normal_damping", "normal damping"),
     ("adhesion_hysteresis", "adhesion hysteresis"),
 )
-NECK_MODES = ("rolling", "sliding", "stretching")
 MAX_PANELS = 12
 
 
@@ -188,6 +189,8 @@ def _fmt(fact: str, value) -> str:
         return f"{fact} -"
     if fact in ("xi_c", "growth_xi_c"):
         return f"{FACT_LABELS[fact]} = {value * 1e10:g} A"
+    if fact == "dimensions":
+        return f"{value}D"
     if isinstance(value, float):
         return f"{FACT_LABELS[fact]} = {value:g}"
     return f"{FACT_LABELS[fact]} = {value}"
@@ -379,6 +382,15 @@ def fig_sticking_vs_vc(runs, args):
     )
 
 
+def fig_fragments_vs_vc(runs, args):
+    return _against(
+        "velocity", runs, "fragments_vs_vc",
+        [("sticking_efficiency", "sticking efficiency", "fragments"),
+         ("fragment_mass_fraction", "fragment mass fraction (< 1/4 of the total)", "fragments")],
+        "sticking efficiency and fragment mass against Vc",
+    )
+
+
 def fig_sticking_vs_beta(runs, args):
     return _against(
         "beta", runs, "sticking_vs_beta",
@@ -388,8 +400,16 @@ def fig_sticking_vs_beta(runs, args):
     )
 
 
+def neck_modes(runs: list[Run]) -> tuple[str, ...]:
+    """The break modes of the runs' necks: twisting as well when a (3D) run counts it."""
+    from grainsim.observers.necks import MODES, MODES_3D
+
+    return MODES_3D if any(get_dotted(r.summary, "broken_necks.twisting") is not None for r in runs) else MODES
+
+
 def fig_ek_sint(runs, args):
-    panels = [(f"broken_necks_per_grain.{m}", f"necks broken by {m} per grain", "necks") for m in NECK_MODES]
+    modes = neck_modes(runs)
+    panels = [(f"broken_necks_per_grain.{m}", f"necks broken by {m} per grain", "necks") for m in modes]
     panels += [("fragment_mass_fraction", "fragment mass fraction", "fragments"),
                ("sticking_efficiency", "sticking efficiency", "fragments")]
     for key, _, observer in panels:
@@ -399,7 +419,8 @@ def fig_ek_sint(runs, args):
     x_facts = ["beta", "velocity"]
     series_facts = [f for f in facts if f != "velocity"]
     point_facts = sorted(set(facts) | set(x_facts), key=FACTS.index)
-    fig, axes = _new_figure(3, 2)
+    # a panel per mode, fragment mass, sticking, all modes together: 3 x 2 in 2D, 4 x 2 in 3D
+    fig, axes = _new_figure(math.ceil((len(panels) + 1) / 2), 2)
     flat = list(axes.flat)
     n_points = 0
     for ax, (key, label, _) in zip(flat, panels):
@@ -410,9 +431,11 @@ def fig_ek_sint(runs, args):
         ax.set_xlabel("E_k / E_sint")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    # last panel: all modes together, summed over the series
-    ax = flat[5]
-    for mode in NECK_MODES:
+    # the panel after them: all modes together, summed over the series
+    ax = flat[len(panels)]
+    for spare in flat[len(panels) + 1:]:
+        spare.set_visible(False)
+    for mode in modes:
         stats = group_stats(runs, lambda r: summary_value(r, "E_k_over_E_sint"),
                             lambda r, m=mode: summary_value(r, f"broken_necks_per_grain.{m}"), [], point_facts)
         points = sorted((p for ps in stats.values() for p in ps), key=lambda p: p.x)
@@ -440,6 +463,9 @@ def fig_energy_vs_beta(runs, args):
             f"energy_vs_beta would need {len(panels)} panels (one per {', '.join(panel_facts)}); "
             f"choose some with --where, e.g. --where velocity=10"
         )
+    # A channel no run puts energy into (a 2D run has no twisting, most scenes no damping) would
+    # only lengthen the legend.
+    channels = {ch for ch, _ in ENERGY_CHANNELS if any(summary_value(r, f"energy_fractions.{ch}") for r in runs)}
     ncols = min(3, len(panels))
     nrows = math.ceil(len(panels) / ncols)
     fig, axes = _new_figure(ncols, nrows, width=5.0, height=3.8)
@@ -450,6 +476,8 @@ def fig_energy_vs_beta(runs, args):
         bottom_pos = np.zeros(len(betas))
         bottom_neg = np.zeros(len(betas))
         for c, (channel, label) in enumerate(ENERGY_CHANNELS):
+            if channel not in channels:
+                continue
             stats = group_stats(panel_runs, lambda r: r.facts["beta"],
                                 lambda r, ch=channel: summary_value(r, f"energy_fractions.{ch}"), [], point_facts)
             by_beta = {p.x: p for ps in stats.values() for p in ps}
@@ -470,7 +498,7 @@ def fig_energy_vs_beta(runs, args):
     # Inside a panel it hid the bars of the lowest betas.
     _legend_below(fig, flat[0])
     fig.suptitle("energy partition against beta (means; error bars: std of each channel)", fontsize=10)
-    return fig, f"{len(runs)} runs, {len(panels)} panels"
+    return fig, f"{len(runs)} runs, {len(panels)} panel" + ("s" if len(panels) != 1 else "")
 
 
 def _growth_energy_ratio(run: Run) -> float | None:
@@ -634,7 +662,7 @@ def neck_fits(runs: list[Run]) -> dict[str, PowerLaw]:
     the sintered runs (each run a point; runs with no neck broken in a mode cannot enter a
     log-log fit and are counted in ``left_out``)."""
     out = {}
-    for mode in NECK_MODES:
+    for mode in neck_modes(runs):
         pairs = [(summary_value(r, "E_k_over_E_sint"), necks_per_initial_neck(r, mode)) for r in runs]
         pairs = [(x, y) for x, y in pairs if x is not None and y is not None]
         out[mode] = power_law_fit([x for x, _ in pairs], [y for _, y in pairs])
@@ -652,7 +680,7 @@ def fig_necks_vs_ek_sint(runs, args):
     ax = axes[0][0]
     fits = neck_fits(runs)
     colours = _colours()
-    for c, mode in enumerate(NECK_MODES):
+    for c, mode in enumerate(neck_modes(runs)):
         stats = group_stats(runs, lambda r: summary_value(r, "E_k_over_E_sint"),
                             lambda r, m=mode: necks_per_initial_neck(r, m), [], point_facts)
         points = sorted((p for ps in stats.values() for p in ps if p.mean > 0), key=lambda p: p.x)
@@ -692,6 +720,7 @@ class FigureSpec:
 
 FIGURES: dict[str, FigureSpec] = {
     "sticking_vs_vc": FigureSpec(fig_sticking_vs_vc, "sticking efficiency and Rg against Vc, a line per beta (and other varying facts)"),
+    "fragments_vs_vc": FigureSpec(fig_fragments_vs_vc, "sticking efficiency and fragment mass fraction against Vc, a line per beta (and other varying facts, e.g. dimensions)"),
     "sticking_vs_beta": FigureSpec(fig_sticking_vs_beta, "sticking efficiency and fragment mass fraction against beta, a line per Vc"),
     "energy_vs_beta": FigureSpec(fig_energy_vs_beta, "energy partition (stacked fractions by channel) against beta, a panel per Vc"),
     "ek_sint": FigureSpec(fig_ek_sint, "broken necks per grain (by mode), fragment mass and sticking efficiency against E_k/E_sint"),

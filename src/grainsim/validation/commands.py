@@ -2,10 +2,11 @@
 
     grainsim validation report [--results validation] [--doc docs/validation.md] [--figures docs/figures/validation]
                                [--aggregates data/aggregates/compacted]
-                               [--results3d validation3d] [--doc3d docs/3d.md]
+                               [--results3d validation3d] [--doc3d docs/3d.md] [--figures3d docs/figures/3d]
 
-``--results3d`` and ``--doc3d`` default to ``validation3d`` beside RESULTS and ``3d.md`` beside
-DOC; the 3D table is written only if that document exists (or is named).
+``--results3d``, ``--doc3d`` and ``--figures3d`` default to ``validation3d`` beside RESULTS, ``3d.md``
+beside DOC and ``3d`` beside FIGURES; the 3D tables and figures are written only if that document
+exists (or is named).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ def _cmd_validation(args) -> int:
     doc_3d = args.doc3d or Path(args.doc).parent / DOC_3D
     if args.doc3d is None and not doc_3d.exists():
         doc_3d = None
-    result = report(args.results, args.doc, args.figures, args.aggregates, results_3d, doc_3d)
+    result = report(args.results, args.doc, args.figures, args.aggregates, results_3d, doc_3d, args.figures3d)
     for line in result.lines():
         print(line)
     return 0
@@ -49,4 +50,6 @@ def add_validation_parser(sub) -> None:
                    help=f"directory of the 3D campaign stores (default {RESULTS_3D} beside RESULTS)")
     r.add_argument("--doc3d", default=None,
                    help=f"the document whose table of 3D beside 2D is rewritten (default {DOC_3D} beside DOC, if it exists)")
+    r.add_argument("--figures3d", default=None,
+                   help="directory of the figures of 3D beside 2D (default 3d beside FIGURES)")
     r.set_defaults(func=_cmd_validation)

@@ -24,7 +24,7 @@ from grainsim.validation.progress import campaign_line, progress_markdown
 from grainsim.validation.sensitivity import sensitivity_table
 from grainsim.validation.statements import comparison, criteria_markdown
 from grainsim.validation.stoptable import stop_rule_table
-from grainsim.validation.threed import dimensions_table, energy_table
+from grainsim.validation.threed import FIGURES_3D, dimensions_table, energy_table
 
 SECTIONS = {
     "Progress": "progress",
@@ -51,16 +51,19 @@ class Report:
     doc_3d: Path | None = None
     """docs/3d.md when its 2D-beside-3D table was rewritten too."""
     campaigns_3d: tuple[Campaign, ...] = ()
+    figures_3d: tuple[FigureResult, ...] = ()
 
     def lines(self) -> list[str]:
         """What the command prints."""
         everything = [*self.campaigns, *self.campaigns_3d]
         out = [campaign_line(c, flush=True).replace("**", "") for c in everything] or ["no campaign stores found"]
         out += self.problems
-        drawn = [f for f in self.figures if f.drawn]
-        out.append(f"figures: {len(drawn)} of {len(self.figures)} drawn"
-                   + (f" into {drawn[0].path.parent}" if drawn else ""))
-        out += [f"  {f.job.filename} not drawn: {f.note}" for f in self.figures if not f.drawn]
+        for label, figures in (("figures", self.figures), ("3D figures", self.figures_3d)):
+            if not figures:
+                continue
+            drawn = [f for f in figures if f.drawn]
+            out.append(f"{label}: {len(drawn)} of {len(figures)} drawn" + (f" into {drawn[0].path.parent}" if drawn else ""))
+            out += [f"  {f.job.filename} not drawn: {f.note}" for f in figures if not f.drawn]
         out.append("statements: " + ", ".join(f"{n} {k}" for k, n in self.tally.items()))
         out.append(f"stop rule: {self.stop_summary}")
         out.append(f"written: {self.doc}" + (f", {self.doc_3d}" if self.doc_3d else ""))
@@ -82,11 +85,13 @@ def power_law_markdown(result: FigureResult | None) -> str:
 
 def report(results: str | Path = "validation", doc: str | Path = "docs/validation.md",
            figures: str | Path = "docs/figures/validation", aggregates: str | Path = AGGREGATE_SET,
-           results_3d: str | Path = "validation3d", doc_3d: str | Path | None = None) -> Report:
+           results_3d: str | Path = "validation3d", doc_3d: str | Path | None = None,
+           figures_3d: str | Path | None = None) -> Report:
     """Regenerate every figure and table of ``doc`` from the campaign stores under ``results``
     (and Fig. 6 from the compacted aggregate files in ``aggregates``); with ``doc_3d`` (the
-    command gives docs/3d.md), also that document's table of the source's main cases in 3D
-    (the stores under ``results_3d``) beside 2D."""
+    command gives docs/3d.md), also that document's tables and figures of the source's main
+    cases in 3D (the stores under ``results_3d``) beside 2D, the figures into ``figures_3d``
+    (default: ``3d`` beside ``figures``)."""
     doc = Path(doc)
     doc_3d = None if doc_3d is None else Path(doc_3d)
     if doc_3d is not None and not doc_3d.exists():
@@ -112,13 +117,15 @@ def report(results: str | Path = "validation", doc: str | Path = "docs/validatio
     }
     text = doc.read_text() if doc.exists() else skeleton("Validation against the source study", SECTIONS)
     atomic_write_text(doc, replace_sections(text, sections, doc))
-    campaigns_3d = []
+    campaigns_3d, drawn_3d = [], []
     if doc_3d is not None:
         campaigns_3d, problems_3d = find_campaigns(results_3d)
         problems += [f"{results_3d}: {p}" for p in problems_3d]
         entries_3d = [e for c in campaigns_3d for e in c.entries]
+        drawn_3d = draw_all([*campaigns, *campaigns_3d], figures_3d or Path(figures).parent / "3d", jobs=FIGURES_3D)
         bodies = {"dimensions": dimensions_table(entries, entries_3d),
-                  "dimensions_energy": energy_table(entries, entries_3d)}
+                  "dimensions_energy": energy_table(entries, entries_3d),
+                  "dimensions_figures": figures_markdown(drawn_3d, doc_3d)}
         atomic_write_text(doc_3d, replace_sections(doc_3d.read_text(), bodies, doc_3d))
-    return Report(doc, campaigns, problems, drawn, tally, stop_summary, doc_3d, tuple(campaigns_3d))
+    return Report(doc, campaigns, problems, drawn, tally, stop_summary, doc_3d, tuple(campaigns_3d), tuple(drawn_3d))
 

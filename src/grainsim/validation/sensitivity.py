@@ -31,7 +31,7 @@ SHORT = {
     "break_sintered_rolling": "neck roll", "break_sintered_sliding": "neck slide",
     "break_sintered_stretching": "neck stretch", "elastic": "elastic", "kinetic": "kinetic",
     "contact_formation": "formation", "snap_in": "snap-in", "normal_damping": "damping",
-    "adhesion_hysteresis": "hysteresis",
+    "adhesion_hysteresis": "hysteresis", "twisting_friction": "twist", "break_sintered_twisting": "neck twist",
 }
 IGNORED = ("seed",)
 """Keys that tell runs of one point apart rather than choices."""
@@ -167,7 +167,9 @@ def sensitivity_table(entries: list[Entry]) -> str:
             seeds[key].append(e)
             if e.done and base.done:
                 done_pairs[key].append((base, e))
-    names = ["sticking_efficiency"] + [ch for ch, _ in ENERGY_CHANNELS]
+    # a column per channel that some run books (a 2D study has no twisting)
+    booked = {ch for e in unique.values() if e.done for ch in e.summary.get("energy_fractions") or {}}
+    names = ["sticking_efficiency"] + [ch for ch, _ in ENERGY_CHANNELS if ch in booked]
     rows, pooled = [], []
     for case in sorted(defaults, key=lambda c: tuple(x or 0.0 for x in c)):
         beta, velocity, xi_c = case
@@ -187,7 +189,7 @@ def sensitivity_table(entries: list[Entry]) -> str:
             rows.append([label, key[1], f"{len(pairs)} of {len(seeds[key])} seeds", outcome_changes(moves)]
                         + [spread_text(s, signed=True) for s in changes])
     headers = ["case", "choice (default -> changed)", "runs", "outcomes (changed: seeds moved to another class)",
-               "SE"] + [SHORT[ch] for ch, _ in ENERGY_CHANNELS]
+               "SE"] + [SHORT[n] for n in names[1:]]
     body = table(headers, rows, "llll" + "r" * len(names))
     if not pooled:
         return body

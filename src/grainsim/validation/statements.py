@@ -16,7 +16,8 @@ from typing import Callable
 
 import attrs
 
-from grainsim.sweeps.figures import NECK_MODES, necks_per_initial_neck
+from grainsim.observers.necks import MODES
+from grainsim.sweeps.figures import necks_per_initial_neck
 from grainsim.validation.campaigns import Entry, runs_done, select
 from grainsim.validation.figureset import BETA0, XI2
 from grainsim.validation.markdown import table
@@ -284,7 +285,7 @@ def rolling_suppressed(sel) -> Verdict:
 
 
 def few_necks(sel) -> Verdict:
-    per_mode = [[necks_per_initial_neck(e.run, m) for m in NECK_MODES] for e in sel if e.done]
+    per_mode = [[necks_per_initial_neck(e.run, m) for m in MODES] for e in sel if e.done]
     total = Spread.of(sum(values) for values in per_mode if None not in values)
     ok = None if total is None else total.mean < FEW_NECKS
     return Verdict(f"necks broken per initial neck: {spread_text(total)} ({runs_done(sel)})", _decision(ok))

@@ -13,13 +13,26 @@ from __future__ import annotations
 from grainsim.observers.necks import MODES, MODES_3D
 from grainsim.sweeps.figures import necks_per_initial_neck
 from grainsim.validation.campaigns import Entry, runs_done, select
-from grainsim.validation.figureset import BETA0, XI2
+from grainsim.validation.figureset import BETA0, XI2, FigureJob
 from grainsim.validation.markdown import table
 from grainsim.validation.sensitivity import outcome_counts
 from grainsim.validation.spread import Spread, spread_text
 
 CASES = ((BETA0, 10.0), (BETA0, 30.0), (BETA0, 3.2), (0.7, 3.2), (0.7, 10.0), (0.7, 30.0))
 """(beta, Vc in m/s) of configs/sweeps/bcca3d.yaml, in the order of the table."""
+_CASES_WHERE = {"beta": tuple(sorted({b for b, _ in CASES})), "velocity": tuple(sorted({v for _, v in CASES})),
+                "xi_c": XI2, "generator": "bcca"}
+FIGURES_3D: tuple[FigureJob, ...] = (
+    FigureJob("fragments_2d_3d.png", "fragments_vs_vc", "3D beside 2D",
+              "sticking efficiency and fragment mass fraction against Vc, non-sintered and beta = 0.7 BCCA, "
+              "2 x 1024 grains, xi_c = 2 A, a line per beta and dimensions", ("bcca",), _CASES_WHERE),
+    *(FigureJob(f"energy_2d_3d_{velocity:g}ms.png", "energy_vs_beta", "3D beside 2D",
+                f"energy partition at Vc = {velocity:g} m/s (fractions of the initial kinetic energy), a panel per "
+                "dimensions", ("bcca",), {**_CASES_WHERE, "velocity": velocity})
+      for velocity in (10.0, 30.0)),
+)
+"""The figures of docs/3d.md, drawn from the 2D and the 3D stores together: the runs' fact
+``dimensions`` keeps them apart."""
 HEADERS = ["case", "Vc (m/s)", "dimensions", "runs", "sticking efficiency", "outcomes",
            "fragment mass fraction", "necks broken per initial neck, by mode"]
 
