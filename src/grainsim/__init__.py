@@ -1,4 +1,4 @@
-"""grainsim: 2D discrete-element simulation of collisions between dust aggregates.
+"""grainsim: 2D and 3D discrete-element simulation of collisions between dust aggregates.
 
 Library use::
 

@@ -108,7 +108,7 @@ def _cmd_constants(args) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="grainsim", description="2D DEM collisions of dust aggregates")
+    p = argparse.ArgumentParser(prog="grainsim", description="2D and 3D DEM collisions of dust aggregates")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run an experiment config")
     r.add_argument("config", nargs="?", help="YAML config file")
