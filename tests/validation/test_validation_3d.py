@@ -51,13 +51,16 @@ def test_3d_beside_2d(tmp_path, capsys):
     table = rows(text)
     # 2D, from the 2D store only: bcca_summary's SE 0.55 at every seed, 3 seeds, no twisting column
     assert table[("beta 0.7", "10", "2D")][:2] == ["3 of 3 runs done", "0.550 +- 0.000"]
-    assert "twisting" not in table[("beta 0.7", "10", "2D")][4]
+    assert "twisting" not in table[("beta 0.7", "10", "2D")][6]
+    # seeds 1-3: fragments 10 x seed (SE 0.55, bouncing); per grain, contacts formed 0.5 x seed, broken 0.25 x seed
+    assert table[("beta 0.7", "10", "2D")][2:6] == ["bouncing 3", "0.000 +- 0.000", "20.0 +- 10.0",
+                                                    "1.000 +- 0.500; 0.500 +- 0.250"]
     # 3D: seeds 1 and 2 -> SE 0.7, 0.8; twisting 0.002, 0.004 per initial neck
     row = table[("beta 0.7", "10", "3D")]
     assert row[:2] == ["2 of 2 runs done", "0.750 +- 0.071"]
-    assert "twisting 0.0030 +- 0.0014" in row[4]
+    assert "twisting 0.0030 +- 0.0014" in row[6]
     assert table[("non-sintered", "10", "3D")][:3] == ["1 of 2 runs done", "1.000", "sticking 1"]
-    assert table[("non-sintered", "10", "3D")][4] == "(no necks)"
+    assert table[("non-sintered", "10", "3D")][4:] == ["1.0", "0.500; 0.250", "(no necks)"]
     assert table[("beta 0.7", "30", "3D")][:2] == ["0 of 0 runs done", "-"]
     # energy: rolling, sliding, twisting, JKR breaks, neck breaks (all modes), formation, elastic, kinetic
     energy = rows(text, "dimensions_energy")

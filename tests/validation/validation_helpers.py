@@ -68,7 +68,8 @@ def bcca_summary(config) -> dict:
     * necks (beta 0.7; 2048 initial necks): per initial neck 1e-3 x^0.5 (rolling), 1e-4 x (sliding),
       none stretching, x = E_k/E_sint = Vc^2 / 10;
     * stop rules: the heuristic fires at 5000 T_n with the final outcome, except at beta 0.7, 10 m/s,
-      seed 1, where it says 'sticking', 1.0; the proof fires at 2000 T_n at 100 m/s, beta 0.7.
+      seed 1, where it says 'sticking', 1.0; the proof fires at 2000 T_n at 100 m/s, beta 0.7;
+    * fragments: 1 when sticking, else 10 x seed; contacts formed 1024 x seed, broken 512 x seed.
     """
     beta, v, seed = key_of(config)
     se = SE[(beta, v)] if SE[(beta, v)] is not None else 0.95 + 0.01 * seed
@@ -95,6 +96,8 @@ def bcca_summary(config) -> dict:
         "heuristic_sticking_efficiency": 1.0 if wrong else se,
         "proof_stop_time_tn": 2000.0 if proof else None, "proof_outcome": outcome if proof else None,
         "proof_sticking_efficiency": se if proof else None,
+        "fragments": 1 if outcome == "sticking" else 10 * seed,
+        "events": {"contacts_formed": 1024 * seed, "contacts_broken": 512 * seed},
     }
 
 

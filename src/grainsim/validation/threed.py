@@ -34,7 +34,8 @@ FIGURES_3D: tuple[FigureJob, ...] = (
 """The figures of docs/3d.md, drawn from the 2D and the 3D stores together: the runs' fact
 ``dimensions`` keeps them apart."""
 HEADERS = ["case", "Vc (m/s)", "dimensions", "runs", "sticking efficiency", "outcomes",
-           "fragment mass fraction", "necks broken per initial neck, by mode"]
+           "fragment mass fraction", "fragments", "contacts formed, broken per grain",
+           "necks broken per initial neck, by mode"]
 
 
 def _case(entries: list[Entry], beta: float, velocity: float, dimensions: int) -> list[Entry]:
@@ -60,6 +61,17 @@ def _necks(sel: list[Entry], modes: tuple[str, ...]) -> str:
     return "; ".join(parts) or "-"
 
 
+def _per_grain(summary: dict, event: str) -> float | None:
+    count = (summary.get("events") or {}).get(event)
+    return None if count is None or not summary.get("grains") else count / summary["grains"]
+
+
+def _contact_events(done: list[dict]) -> str:
+    """Contacts formed and broken over the run, per grain: how much the collision rebuilt."""
+    formed, broken = (Spread.of(_per_grain(s, e) for s in done) for e in ("contacts_formed", "contacts_broken"))
+    return "-" if formed is None or broken is None else f"{formed.text(3)}; {broken.text(3)}"
+
+
 def _row(sel: list[Entry], beta: float, velocity: float, dimensions: int) -> list:
     done = [e.summary for e in sel if e.done]
     label = _case_label(beta)
@@ -67,6 +79,7 @@ def _row(sel: list[Entry], beta: float, velocity: float, dimensions: int) -> lis
     return [label, f"{velocity:g}", f"{dimensions}D", runs_done(sel),
             spread_text(Spread.of(s.get("sticking_efficiency") for s in done)), _outcomes(sel),
             spread_text(Spread.of(s.get("fragment_mass_fraction") for s in done)),
+            spread_text(Spread.of(s.get("fragments") for s in done), 1), _contact_events(done),
             _necks(sel, modes) if beta != BETA0 else "(no necks)"]
 
 
@@ -109,4 +122,4 @@ def dimensions_table(entries_2d: list[Entry], entries_3d: list[Entry]) -> str:
     for beta, velocity in CASES:
         rows.append(_row(_case(entries_2d, beta, velocity, 2), beta, velocity, 2))
         rows.append(_row(_case(entries_3d, beta, velocity, 3), beta, velocity, 3))
-    return table(HEADERS, rows, "lrlrllll")
+    return table(HEADERS, rows, "lrlrllllll")
