@@ -1,11 +1,12 @@
-"""The tables of docs/3d.md: the source's main cases in 3D beside 2D (issue 15, item 7), their
-outcomes and their energy partition.
+"""The tables and figures of docs/3d.md: the source's main cases in 3D beside 2D (issue 15, item 7),
+their outcomes, how much each collision rebuilt the aggregates, and their energy partition.
 
 Read from two sets of campaign stores: the 2D BCCA campaign (``validation/bcca``) and the 3D
 one (``validation3d/bcca3d``), which live apart so that no 2D figure pools a 3D run. Each
 case is a (beta, Vc) of BCCA aggregates at xi_c = 2 A, read from the stores whose name starts
 with ``bcca`` (the campaigns at the default modelling choices; the sensitivity study's are
-not counted), a row per dimension (a run of the other dimension is never counted).
+not counted), a row per dimension (a run of the other dimension is never counted). The
+figures read both sets at once, told apart by the runs' fact ``dimensions``.
 """
 
 from __future__ import annotations
