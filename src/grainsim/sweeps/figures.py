@@ -373,31 +373,24 @@ def _against(fact: str, runs, figure, panels, title, **options):
     return _line_panels(runs, figure, lambda r: r.facts[fact], panels=panels, x_facts=[fact], title=title, **options)
 
 
+STICKING = Panel("sticking_efficiency", "sticking efficiency", "fragments")
+FRAGMENT_MASS = Panel("fragment_mass_fraction", "fragment mass fraction (< 1/4 of the total)", "fragments")
+
+
 def fig_sticking_vs_vc(runs, args):
-    return _against(
-        "velocity", runs, "sticking_vs_vc",
-        [("sticking_efficiency", "sticking efficiency", "fragments"),
-         ("gyration_radius_R", "Rg of the largest fragment (R)", "fragments")],
-        "sticking efficiency and gyration radius against Vc",
-    )
+    return _against("velocity", runs, "sticking_vs_vc",
+                    [STICKING, Panel("gyration_radius_R", "Rg of the largest fragment (R)", "fragments")],
+                    "sticking efficiency and gyration radius against Vc")
 
 
 def fig_fragments_vs_vc(runs, args):
-    return _against(
-        "velocity", runs, "fragments_vs_vc",
-        [("sticking_efficiency", "sticking efficiency", "fragments"),
-         ("fragment_mass_fraction", "fragment mass fraction (< 1/4 of the total)", "fragments")],
-        "sticking efficiency and fragment mass against Vc",
-    )
+    return _against("velocity", runs, "fragments_vs_vc", [STICKING, FRAGMENT_MASS],
+                    "sticking efficiency and fragment mass against Vc")
 
 
 def fig_sticking_vs_beta(runs, args):
-    return _against(
-        "beta", runs, "sticking_vs_beta",
-        [("sticking_efficiency", "sticking efficiency", "fragments"),
-         ("fragment_mass_fraction", "fragment mass fraction (< 1/4 of the total)", "fragments")],
-        "sticking efficiency and fragment mass against beta",
-    )
+    return _against("beta", runs, "sticking_vs_beta", [STICKING, FRAGMENT_MASS],
+                    "sticking efficiency and fragment mass against beta")
 
 
 def neck_modes(runs: list[Run]) -> tuple[str, ...]:
